@@ -1,0 +1,6 @@
+//! Project automation (`cargo xtask <task>`).
+
+fn main() {
+    eprintln!("xtask: no tasks yet");
+    std::process::exit(2);
+}
