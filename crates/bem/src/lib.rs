@@ -1,1 +1,530 @@
-//! vinsect-bem
+//! Quasi-steady blade-element aerodynamics of one flapping wing (paper eqs. 7–24,
+//! MODEL.md §3).
+//!
+//! The wing of length R is cut into N_r spanwise strips; each strip's ¾-chord point moves
+//! with the flapping velocity V_t = r·φ̇_w (eq. 9), the pitching velocity
+//! V_r = −(x_i − x_r)·c(r)·α̇' (eq. 10, sign fixed by rigid-body kinematics, MODEL.md §3.1)
+//! and the body velocity. Each strip makes
+//!
+//! ```text
+//! dF_d = ½ρ c(r) |u|² Δr · (C_L(α_e) λ̂ − C_D(α_e) û)        (eqs. 13–18)
+//! dF_a = −(π/4) ρ β_n c(r)² v̇_n Δr · n̂_c                   (eqs. 21–24)
+//! ```
+//!
+//! with Dickinson's coefficient fits (eqs. 15–16) and the added-mass acceleration
+//! v̇_n = r φ̈_w cos α' − d α̈' + a_body·n̂_c (eq. 22, completed). Forces are averaged over
+//! N_τ midpoint samples of the cycle (eqs. 7–8, 19–20):
+//!
+//! ```text
+//! F(v, θ, φ, a_body) = F_wing(v, θ, φ) + M_a(θ)·a_body        (MODEL.md §3.4)
+//! ```
+//!
+//! Frames (MODEL.md §1): world x forward, y up; stroke plane e_s = (cos θ, −sin θ),
+//! e_n = (−sin θ, −cos θ). Every force here is **per wing**, in newtons, world frame.
+//!
+//! Seams: [`Planform`] (chord distribution), [`ForceCoefficients`] (C_L, C_D) and
+//! [`AeroModel`] (what the body dynamics needs). [`BladeElement`] is the model of the
+//! paper; it is generic over the coefficients so that the hot loop makes no dynamic call
+//! per strip and sample.
+
+use std::f64::consts::PI;
+
+use nalgebra::{Matrix2, Vector2};
+use vinsect_kinematics::{CycleTable, KinematicsError, TableRow, WingKinematics};
+
+mod coefficients;
+mod planform;
+
+pub use coefficients::{Dickinson, ForceCoefficients};
+pub use planform::{Elliptic, Planform, Tabulated};
+
+/// Errors of the aerodynamics layer.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BemError {
+    /// A physical parameter is out of its accepted range.
+    #[error("{name} must be {accepted}, got {value}")]
+    Parameter {
+        /// The parameter's name.
+        name: &'static str,
+        /// The rejected value.
+        value: f64,
+        /// The accepted range, in words.
+        accepted: &'static str,
+    },
+    /// The number of spanwise strips is invalid.
+    #[error("number of spanwise strips must be in 1..={max}, got {got}")]
+    Strips {
+        /// The rejected count.
+        got: usize,
+        /// The largest accepted count.
+        max: usize,
+    },
+    /// A tabulated planform is malformed.
+    #[error("tabulated planform: {0}")]
+    Planform(String),
+    /// The kinematics could not be sampled.
+    #[error(transparent)]
+    Kinematics(#[from] KinematicsError),
+}
+
+/// Largest accepted number of spanwise strips or cycle samples (a guard against typos
+/// that would make one force evaluation take minutes).
+pub const MAX_SAMPLES: usize = 1 << 16;
+
+/// Parameters of the blade-element model other than the planform and the kinematics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AeroParams {
+    /// Air density ρ (kg/m³, default 1.184, Table 2).
+    pub density: f64,
+    /// Feathering-axis position x_r as a fraction of the chord from the leading edge
+    /// (default 0.25, eq. 10).
+    pub rotation_axis: f64,
+    /// Force action point x_i as a fraction of the chord from the leading edge
+    /// (default 0.75, Walker's ¾-chord point, eq. 10).
+    pub action_point: f64,
+    /// Added-mass coefficient β_n of a wing section (default 1.0, eq. 21).
+    pub added_mass_coefficient: f64,
+    /// Number of spanwise strips N_r (default 20, paper §3).
+    pub n_span: usize,
+    /// Include the pitching velocity V_r of eq. (10) in the strip velocity (default true).
+    pub rotational_velocity: bool,
+    /// Include the added-mass force of eqs. (21)–(24) (default true).
+    pub added_mass: bool,
+}
+
+impl Default for AeroParams {
+    fn default() -> Self {
+        Self {
+            density: 1.184,
+            rotation_axis: 0.25,
+            action_point: 0.75,
+            added_mass_coefficient: 1.0,
+            n_span: 20,
+            rotational_velocity: true,
+            added_mass: true,
+        }
+    }
+}
+
+/// The aerodynamic model as the body dynamics sees it: cycle-averaged force of one wing.
+///
+/// This is the seam through which another aerodynamic model (a different quasi-steady
+/// model, a surrogate, a CFD table) can be flown.
+pub trait AeroModel: Send + Sync {
+    /// Cycle-averaged force of one wing, F_wing (N, world frame), at body velocity
+    /// `velocity` (m/s, world frame), stroke angle `theta` (rad) and stroke amplitude `phi`
+    /// (rad), with zero body acceleration (eqs. 7–8; MODEL.md §3.4).
+    fn wing_force(&self, velocity: Vector2<f64>, theta: f64, phi: f64) -> Vector2<f64>;
+
+    /// Per-wing added-mass matrix M_a(θ) (kg, world frame): the cycle-averaged force of one
+    /// wing is `wing_force + M_a · a_body` (MODEL.md §3.4). Zero if added mass is off.
+    fn added_mass_matrix(&self, theta: f64) -> Matrix2<f64>;
+
+    /// Flapping frequency f (Hz) of the wing beat this model averages over.
+    fn frequency(&self) -> f64;
+}
+
+/// Geometry of one spanwise strip, computed once per configuration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Strip {
+    /// Midpoint radius r_i = (i + ½)·R/N_r (m).
+    pub r: f64,
+    /// Chord c(r_i) (m).
+    pub chord: f64,
+    /// Strip width Δr = R/N_r (m).
+    pub width: f64,
+    /// Lever arm d = (x_i − x_r)·c(r_i) from the feathering axis to the action point (m).
+    pub lever: f64,
+    /// ½ ρ c(r_i) Δr (kg/m): the strip's dynamic-pressure force is this times |u|².
+    pub pressure_factor: f64,
+    /// (π/4) ρ β_n c(r_i)² Δr (kg): the strip's added mass.
+    pub added_mass: f64,
+}
+
+/// Forces of one wing at one instant of the cycle, summed over the strips (N, world).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InstantForce {
+    /// Local cycle time τ (s).
+    pub tau: f64,
+    /// Lift, perpendicular to each strip's relative velocity (eqs. 13, 17–18).
+    pub lift: Vector2<f64>,
+    /// Drag, along minus each strip's relative velocity (eqs. 14, 17–18).
+    pub drag: Vector2<f64>,
+    /// Added-mass force (eqs. 21–24).
+    pub added_mass: Vector2<f64>,
+}
+
+/// The lift sign tie threshold of MODEL.md §3.2: |(ĉ·û)(ĉ·ŵ)| below it means no lift.
+pub const LIFT_SIGN_TIE: f64 = 1e-12;
+
+/// The paper's blade-element model of one wing (MODEL.md §3), sampled once per
+/// configuration into strip geometry and a cycle table.
+#[derive(Debug, Clone)]
+pub struct BladeElement<C: ForceCoefficients = Dickinson> {
+    params: AeroParams,
+    coefficients: C,
+    strips: Vec<Strip>,
+    table: CycleTable,
+    /// Σ_i m_i r_i over strips (kg·m), for the flapping part of the added mass.
+    added_mass_moment: f64,
+    /// Σ_i m_i d_i over strips (kg·m), for the feathering part of the added mass.
+    added_mass_lever: f64,
+    /// Σ_i m_i over strips (kg), for the body-acceleration part of the added mass.
+    added_mass_total: f64,
+    /// Per-wing added-mass matrix in stroke-plane components (e_s, e_n) (kg).
+    added_mass_sn: Matrix2<f64>,
+}
+
+/// Strip contributions at one sample, in stroke-plane components (e_s, e_n).
+#[derive(Debug, Clone, Copy, Default)]
+struct SampleForce {
+    lift: [f64; 2],
+    drag: [f64; 2],
+}
+
+impl BladeElement<Dickinson> {
+    /// The paper's model with Dickinson's coefficients.
+    pub fn new(
+        kinematics: &dyn WingKinematics,
+        planform: &dyn Planform,
+        params: AeroParams,
+        n_tau: usize,
+    ) -> Result<Self, BemError> {
+        Self::with_coefficients(kinematics, planform, params, n_tau, Dickinson)
+    }
+}
+
+impl<C: ForceCoefficients> BladeElement<C> {
+    /// A blade-element model with user-supplied force coefficients.
+    pub fn with_coefficients(
+        kinematics: &dyn WingKinematics,
+        planform: &dyn Planform,
+        params: AeroParams,
+        n_tau: usize,
+        coefficients: C,
+    ) -> Result<Self, BemError> {
+        check_param(
+            "air density",
+            params.density,
+            params.density > 0.0,
+            "finite and > 0 kg/m^3",
+        )?;
+        let unit = |x: f64| (0.0..=1.0).contains(&x);
+        check_param(
+            "rotation axis x_r",
+            params.rotation_axis,
+            unit(params.rotation_axis),
+            "in [0, 1]",
+        )?;
+        check_param(
+            "action point x_i",
+            params.action_point,
+            unit(params.action_point),
+            "in [0, 1]",
+        )?;
+        let beta = params.added_mass_coefficient;
+        check_param(
+            "added-mass coefficient",
+            beta,
+            beta >= 0.0,
+            "finite and >= 0",
+        )?;
+        if params.n_span == 0 || params.n_span > MAX_SAMPLES {
+            return Err(BemError::Strips {
+                got: params.n_span,
+                max: MAX_SAMPLES,
+            });
+        }
+        if n_tau > MAX_SAMPLES {
+            return Err(KinematicsError::Samples(n_tau).into());
+        }
+        let table = CycleTable::new(kinematics, n_tau)?;
+        let length = planform.length();
+        let width = length / params.n_span as f64;
+        let strips: Vec<Strip> = (0..params.n_span)
+            .map(|i| {
+                let r = (i as f64 + 0.5) * width;
+                let chord = planform.chord(r);
+                Strip {
+                    r,
+                    chord,
+                    width,
+                    lever: (params.action_point - params.rotation_axis) * chord,
+                    pressure_factor: 0.5 * params.density * chord * width,
+                    added_mass: if params.added_mass {
+                        PI / 4.0 * params.density * beta * chord * chord * width
+                    } else {
+                        0.0
+                    },
+                }
+            })
+            .collect();
+        let added_mass_moment = strips.iter().map(|s| s.added_mass * s.r).sum();
+        let added_mass_lever = strips.iter().map(|s| s.added_mass * s.lever).sum();
+        let total_mass: f64 = strips.iter().map(|s| s.added_mass).sum();
+        let mut nn = Matrix2::zeros();
+        for row in table.rows() {
+            let n = Vector2::new(row.cos_feather, row.sin_feather);
+            nn += n * n.transpose();
+        }
+        let added_mass_sn = -total_mass / table.len() as f64 * nn;
+        Ok(Self {
+            params,
+            coefficients,
+            strips,
+            table,
+            added_mass_moment,
+            added_mass_lever,
+            added_mass_total: total_mass,
+            added_mass_sn,
+        })
+    }
+
+    /// The strip geometry.
+    pub fn strips(&self) -> &[Strip] {
+        &self.strips
+    }
+
+    /// The sampled wing beat.
+    pub fn table(&self) -> &CycleTable {
+        &self.table
+    }
+
+    /// The model parameters.
+    pub fn params(&self) -> &AeroParams {
+        &self.params
+    }
+
+    /// Forces of one wing at each sample instant of the cycle, before averaging, at body
+    /// velocity `velocity` (m/s), stroke angle `theta` (rad), stroke amplitude `phi`
+    /// (rad) and body acceleration `acceleration` (m/s²), all in the world frame.
+    /// The mean of `lift + drag + added_mass` over the samples is the cycle average.
+    pub fn cycle_history(
+        &self,
+        velocity: Vector2<f64>,
+        theta: f64,
+        phi: f64,
+        acceleration: Vector2<f64>,
+    ) -> Vec<InstantForce> {
+        let frame = StrokeFrame::new(theta);
+        let (v_s, v_n) = frame.to_stroke(velocity);
+        let (a_s, a_n) = frame.to_stroke(acceleration);
+        self.table
+            .rows()
+            .iter()
+            .map(|row| {
+                let mut acc = SampleForce::default();
+                for strip in &self.strips {
+                    let f = self.strip_force(row, strip, v_s, v_n, phi);
+                    acc.lift[0] += f.lift[0];
+                    acc.lift[1] += f.lift[1];
+                    acc.drag[0] += f.drag[0];
+                    acc.drag[1] += f.drag[1];
+                }
+                let body = a_s * row.cos_feather + a_n * row.sin_feather;
+                let added = self.added_mass_sample(row, phi, body);
+                InstantForce {
+                    tau: row.tau,
+                    lift: frame.to_world(acc.lift[0], acc.lift[1]),
+                    drag: frame.to_world(acc.drag[0], acc.drag[1]),
+                    added_mass: frame.to_world(added[0], added[1]),
+                }
+            })
+            .collect()
+    }
+
+    /// Mean over the cycle of ∫ c(r) (r φ̇_w)² dr (m⁴/s²) at stroke amplitude `phi` (rad):
+    /// the translational dynamic-pressure scale used to define a mean force coefficient
+    /// C̄ = F / (½ρ · this).
+    pub fn mean_translational_scale(&self, phi: f64) -> f64 {
+        let strip_sum: f64 = self
+            .strips
+            .iter()
+            .map(|s| s.chord * s.r * s.r * s.width)
+            .sum();
+        let rate_sum: f64 = self
+            .table
+            .rows()
+            .iter()
+            .map(|row| (phi * row.sample.stroke_rate).powi(2))
+            .sum();
+        strip_sum * rate_sum / self.table.len() as f64
+    }
+
+    /// Added-mass force of one wing at one sample, in stroke-plane components, summed over
+    /// the strips: −Σ_i m_i v̇_n,i n̂_c with v̇_n = r φ s̈ cos α' − d α̈' + a_body·n̂_c.
+    #[inline]
+    fn added_mass_sample(&self, row: &TableRow, phi: f64, body_normal_accel: f64) -> [f64; 2] {
+        let s = &row.sample;
+        let flap = phi * s.stroke_accel * row.cos_feather;
+        let strength = self.added_mass_moment * flap - self.added_mass_lever * s.feather_accel
+            + self.added_mass_total * body_normal_accel;
+        [-strength * row.cos_feather, -strength * row.sin_feather]
+    }
+
+    /// Dynamic-pressure force of one strip at one sample (MODEL.md §3.1–3.2), in
+    /// stroke-plane components.
+    #[inline(always)]
+    fn strip_force(
+        &self,
+        row: &TableRow,
+        strip: &Strip,
+        v_s: f64,
+        v_n: f64,
+        phi: f64,
+    ) -> SampleForce {
+        let s = &row.sample;
+        let (ca, sa) = (row.cos_feather, row.sin_feather);
+        let v_t = strip.r * phi * s.stroke_rate;
+        let v_r = if self.params.rotational_velocity {
+            -strip.lever * s.feather_rate
+        } else {
+            0.0
+        };
+        // u = V_t e_s + V_r n̂_c + v_body, with n̂_c = (cos α', sin α') (eqs. 11–12).
+        let u_s = v_t + v_r * ca + v_s;
+        let u_n = v_r * sa + v_n;
+        let u2 = u_s * u_s + u_n * u_n;
+        if u2 == 0.0 {
+            return SampleForce::default();
+        }
+        let speed = u2.sqrt();
+        let (uh_s, uh_n) = (u_s / speed, u_n / speed);
+        // ŵ = û turned +90° in the world frame; (e_s, e_n) is left-handed, so in
+        // stroke-plane components ŵ = (û_n, −û_s).
+        let (wh_s, wh_n) = (uh_n, -uh_s);
+        // ĉ = (sin α', −cos α').
+        let c_u = sa * uh_s - ca * uh_n;
+        let c_w = sa * wh_s - ca * wh_n;
+        let a = c_w.atan2(c_u);
+        let alpha_e = a.abs().min(PI - a.abs());
+        let prod = c_u * c_w;
+        let sign = if prod.abs() < LIFT_SIGN_TIE {
+            0.0
+        } else {
+            prod.signum()
+        };
+        let q = strip.pressure_factor * u2;
+        let lift = q * sign * self.coefficients.lift(alpha_e);
+        let drag = q * self.coefficients.drag(alpha_e);
+        SampleForce {
+            lift: [lift * wh_s, lift * wh_n],
+            drag: [-drag * uh_s, -drag * uh_n],
+        }
+    }
+}
+
+impl<C: ForceCoefficients> AeroModel for BladeElement<C> {
+    fn wing_force(&self, velocity: Vector2<f64>, theta: f64, phi: f64) -> Vector2<f64> {
+        let frame = StrokeFrame::new(theta);
+        let (v_s, v_n) = frame.to_stroke(velocity);
+        let (mut f_s, mut f_n) = (0.0, 0.0);
+        for row in self.table.rows() {
+            for strip in &self.strips {
+                let f = self.strip_force(row, strip, v_s, v_n, phi);
+                f_s += f.lift[0] + f.drag[0];
+                f_n += f.lift[1] + f.drag[1];
+            }
+            if self.params.added_mass {
+                let added = self.added_mass_sample(row, phi, 0.0);
+                f_s += added[0];
+                f_n += added[1];
+            }
+        }
+        let inv = 1.0 / self.table.len() as f64;
+        frame.to_world(f_s * inv, f_n * inv)
+    }
+
+    fn added_mass_matrix(&self, theta: f64) -> Matrix2<f64> {
+        let rot = StrokeFrame::new(theta).basis();
+        rot * self.added_mass_sn * rot.transpose()
+    }
+
+    fn frequency(&self) -> f64 {
+        self.table.frequency()
+    }
+}
+
+/// The stroke-plane frame of MODEL.md §1 for one stroke angle θ.
+#[derive(Debug, Clone, Copy)]
+pub struct StrokeFrame {
+    cos: f64,
+    sin: f64,
+}
+
+impl StrokeFrame {
+    /// The frame at stroke angle `theta` (rad).
+    pub fn new(theta: f64) -> Self {
+        let (sin, cos) = theta.sin_cos();
+        Self { cos, sin }
+    }
+
+    /// e_s = (cos θ, −sin θ), along the stroke plane.
+    pub fn e_s(&self) -> Vector2<f64> {
+        Vector2::new(self.cos, -self.sin)
+    }
+
+    /// e_n = (−sin θ, −cos θ), normal to the stroke plane (down at θ = 0).
+    pub fn e_n(&self) -> Vector2<f64> {
+        Vector2::new(-self.sin, -self.cos)
+    }
+
+    /// The matrix whose columns are e_s and e_n: world = basis · (s, n).
+    pub fn basis(&self) -> Matrix2<f64> {
+        Matrix2::from_columns(&[self.e_s(), self.e_n()])
+    }
+
+    /// Stroke-plane components (a·e_s, a·e_n) of a world vector.
+    #[inline]
+    pub fn to_stroke(&self, a: Vector2<f64>) -> (f64, f64) {
+        (
+            a.x * self.cos - a.y * self.sin,
+            -a.x * self.sin - a.y * self.cos,
+        )
+    }
+
+    /// World components of a_s·e_s + a_n·e_n.
+    #[inline]
+    pub fn to_world(&self, a_s: f64, a_n: f64) -> Vector2<f64> {
+        Vector2::new(
+            a_s * self.cos - a_n * self.sin,
+            -a_s * self.sin - a_n * self.cos,
+        )
+    }
+}
+
+fn check_param(
+    name: &'static str,
+    value: f64,
+    ok: bool,
+    accepted: &'static str,
+) -> Result<(), BemError> {
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(BemError::Parameter {
+            name,
+            value,
+            accepted,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests;
+
+/// No wings: the unit type makes no aerodynamic force (for tests of the body dynamics
+/// alone, e.g. free fall).
+impl AeroModel for () {
+    fn wing_force(&self, _velocity: Vector2<f64>, _theta: f64, _phi: f64) -> Vector2<f64> {
+        Vector2::zeros()
+    }
+
+    fn added_mass_matrix(&self, _theta: f64) -> Matrix2<f64> {
+        Matrix2::zeros()
+    }
+
+    fn frequency(&self) -> f64 {
+        f64::INFINITY
+    }
+}

@@ -1,1 +1,286 @@
-//! vinsect-dynamics
+//! Body dynamics of the virtual insect: a 2-DOF point mass in the vertical plane
+//! (paper eqs. 5–6, 25–26; MODEL.md §4) and the hover trim (MODEL.md §5.1).
+//!
+//! The equations of motion, with the added-mass matrix of both wings moved to the left:
+//!
+//! ```text
+//! (m·I − 2·M_a(θ))·a = 2·F_wing(v, θ, φ) − F_body(v) + (0, −m g)      (MODEL.md §4.2)
+//! F_body = ½ ρ S C_f |v| v,   S = π R²                                   (eqs. 25–26)
+//! ```
+//!
+//! With M_a = 0 this is exactly the paper's eqs. (5)–(6). The state is
+//! s = (x, y, ẋ, ẏ) (m, m, m/s, m/s; world frame: x forward, y up), the input
+//! u = (θ, φ) (rad), held constant during a step (zero-order hold).
+//!
+//! Seams: [`Plant`] (what an integrator advances) and [`Integrator`] (one step under a
+//! held input); [`Rk4`] is the default, [`SemiImplicitEuler`] the comparison scheme.
+
+use nalgebra::{Matrix2, SVector, Vector2};
+use vinsect_bem::AeroModel;
+
+mod trim;
+
+pub use trim::{HoverTrim, TrimError, hover_trim};
+
+/// Flight state s = (x, y, ẋ, ẏ): position (m) and velocity (m/s) in the world frame.
+pub type State = SVector<f64, 4>;
+
+/// The control inputs, held during one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Input {
+    /// Stroke angle θ (rad), positive tilts the lift toward +x (MODEL.md §1).
+    pub theta: f64,
+    /// Stroke amplitude φ (rad), the half-amplitude of φ_w (eq. 1).
+    pub phi: f64,
+}
+
+/// Errors of the dynamics layer.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DynamicsError {
+    /// A body parameter is out of its accepted range.
+    #[error("{name} must be {accepted}, got {value}")]
+    Parameter {
+        /// The parameter's name.
+        name: &'static str,
+        /// The rejected value.
+        value: f64,
+        /// The accepted range, in words.
+        accepted: &'static str,
+    },
+    /// The mass matrix m·I − 2·M_a is singular (added mass as large as the body's).
+    #[error("the mass matrix m I - 2 M_a is singular at theta = {theta} rad")]
+    SingularMass {
+        /// Stroke angle (rad) at which it happened.
+        theta: f64,
+    },
+}
+
+/// Physical parameters of the body (MODEL.md §4, §7).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyParams {
+    /// Body mass m (kg, default 2.0e-6, Table 2).
+    pub mass: f64,
+    /// Gravitational acceleration g (m/s², default 9.81).
+    pub gravity: f64,
+    /// Air density ρ (kg/m³, default 1.184).
+    pub density: f64,
+    /// Body drag coefficient C_f (default 1.0, paper §2.3).
+    pub drag_coefficient: f64,
+    /// Body reference area S (m², default π R² with R the wing length, paper §2.3).
+    pub drag_area: f64,
+}
+
+impl BodyParams {
+    /// Body drag F_body = ½ ρ S C_f |v| v (N, world frame) at velocity `v` (m/s)
+    /// relative to still air (eqs. 25–26 with β read as atan2).
+    pub fn drag(&self, v: Vector2<f64>) -> Vector2<f64> {
+        0.5 * self.density * self.drag_area * self.drag_coefficient * v.norm() * v
+    }
+
+    /// The weight m g (N).
+    pub fn weight(&self) -> f64 {
+        self.mass * self.gravity
+    }
+
+    fn validate(&self) -> Result<(), DynamicsError> {
+        let checks: [(&'static str, f64, bool, &'static str); 5] = [
+            ("body mass", self.mass, self.mass > 0.0, "finite and > 0 kg"),
+            (
+                "gravity",
+                self.gravity,
+                self.gravity >= 0.0,
+                "finite and >= 0 m/s^2",
+            ),
+            (
+                "air density",
+                self.density,
+                self.density > 0.0,
+                "finite and > 0 kg/m^3",
+            ),
+            (
+                "body drag coefficient",
+                self.drag_coefficient,
+                self.drag_coefficient >= 0.0,
+                "finite and >= 0",
+            ),
+            (
+                "body drag area",
+                self.drag_area,
+                self.drag_area >= 0.0,
+                "finite and >= 0 m^2",
+            ),
+        ];
+        for (name, value, ok, accepted) in checks {
+            if !(value.is_finite() && ok) {
+                return Err(DynamicsError::Parameter {
+                    name,
+                    value,
+                    accepted,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What an integrator advances: the acceleration of the body for a state and a held
+/// input. Implementations must not keep state between calls.
+pub trait Plant: Send + Sync {
+    /// Acceleration (m/s², world frame) at state `state` under input `input`.
+    fn acceleration(&self, state: &State, input: &Input) -> Vector2<f64>;
+}
+
+/// The forces acting during a step, resolved at one state (MODEL.md §4.3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Forces {
+    /// Body acceleration a (m/s²) solved from §4.2.
+    pub acceleration: Vector2<f64>,
+    /// Per-wing force (P, H) (N) including the added-mass term M_a·a (MODEL.md §3.4).
+    pub wing: Vector2<f64>,
+    /// Per-wing force with zero body acceleration, F_wing (N).
+    pub wing_quasi_steady: Vector2<f64>,
+    /// Body drag F_body (N).
+    pub body_drag: Vector2<f64>,
+}
+
+/// The virtual insect: a body with two identical wings.
+pub struct Insect {
+    aero: Box<dyn AeroModel>,
+    body: BodyParams,
+}
+
+impl std::fmt::Debug for Insect {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Insect")
+            .field("body", &self.body)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Insect {
+    /// An insect with wings `aero` (per wing; both wings are identical) and body `body`.
+    pub fn new(aero: Box<dyn AeroModel>, body: BodyParams) -> Result<Self, DynamicsError> {
+        body.validate()?;
+        Ok(Self { aero, body })
+    }
+
+    /// The aerodynamic model of one wing.
+    pub fn aero(&self) -> &dyn AeroModel {
+        self.aero.as_ref()
+    }
+
+    /// The body parameters.
+    pub fn body(&self) -> &BodyParams {
+        &self.body
+    }
+
+    /// Resolves the forces at velocity `v` (m/s) under `input` (MODEL.md §4.2).
+    pub fn forces(&self, v: Vector2<f64>, input: &Input) -> Result<Forces, DynamicsError> {
+        let m = self.body.mass;
+        let wing = self.aero.wing_force(v, input.theta, input.phi);
+        let ma = self.aero.added_mass_matrix(input.theta);
+        let drag = self.body.drag(v);
+        let rhs = 2.0 * wing - drag + Vector2::new(0.0, -m * self.body.gravity);
+        let lhs = Matrix2::identity() * m - 2.0 * ma;
+        let acceleration =
+            solve2(&lhs, &rhs).ok_or(DynamicsError::SingularMass { theta: input.theta })?;
+        Ok(Forces {
+            acceleration,
+            wing: wing + ma * acceleration,
+            wing_quasi_steady: wing,
+            body_drag: drag,
+        })
+    }
+}
+
+impl Plant for Insect {
+    fn acceleration(&self, state: &State, input: &Input) -> Vector2<f64> {
+        let v = Vector2::new(state[2], state[3]);
+        // A singular mass matrix was ruled out at construction for realistic wings; should
+        // it happen, the NaN propagates and the loop reports a non-finite state.
+        self.forces(v, input)
+            .map_or(Vector2::repeat(f64::NAN), |f| f.acceleration)
+    }
+}
+
+/// Solves the 2×2 system by Cramer's rule (exact for the well-conditioned mass matrix).
+fn solve2(a: &Matrix2<f64>, b: &Vector2<f64>) -> Option<Vector2<f64>> {
+    let det = a[(0, 0)] * a[(1, 1)] - a[(0, 1)] * a[(1, 0)];
+    let scale = a.abs().max() * a.abs().max();
+    if det.is_nan() || det.abs() <= 1e-12 * scale {
+        return None;
+    }
+    Some(Vector2::new(
+        (b[0] * a[(1, 1)] - a[(0, 1)] * b[1]) / det,
+        (a[(0, 0)] * b[1] - b[0] * a[(1, 0)]) / det,
+    ))
+}
+
+/// One time step of the state under a held input: the seam for time-stepping schemes.
+pub trait Integrator: Send + Sync {
+    /// Advances `state` by `dt` (s) under the held `input`.
+    fn step(&self, plant: &dyn Plant, state: &State, input: &Input, dt: f64) -> State;
+    /// Name used in configuration files and outputs.
+    fn name(&self) -> &'static str;
+}
+
+fn derivative(plant: &dyn Plant, s: &State, input: &Input) -> State {
+    let a = plant.acceleration(s, input);
+    State::new(s[2], s[3], a.x, a.y)
+}
+
+/// Classical fourth-order Runge–Kutta on s = (x, y, ẋ, ẏ) (MODEL.md §4.3, the default).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Rk4;
+
+impl Integrator for Rk4 {
+    fn step(&self, plant: &dyn Plant, s: &State, input: &Input, dt: f64) -> State {
+        let k1 = derivative(plant, s, input);
+        let k2 = derivative(plant, &(s + k1 * (dt / 2.0)), input);
+        let k3 = derivative(plant, &(s + k2 * (dt / 2.0)), input);
+        let k4 = derivative(plant, &(s + k3 * dt), input);
+        s + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0)
+    }
+
+    fn name(&self) -> &'static str {
+        "rk4"
+    }
+}
+
+/// Semi-implicit (symplectic) Euler: v ← v + Δt·a(v), then x ← x + Δt·v (MODEL.md §4.3).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SemiImplicitEuler;
+
+impl Integrator for SemiImplicitEuler {
+    fn step(&self, plant: &dyn Plant, s: &State, input: &Input, dt: f64) -> State {
+        let a = plant.acceleration(s, input);
+        let (vx, vy) = (s[2] + dt * a.x, s[3] + dt * a.y);
+        State::new(s[0] + dt * vx, s[1] + dt * vy, vx, vy)
+    }
+
+    fn name(&self) -> &'static str {
+        "semi-implicit-euler"
+    }
+}
+
+/// The integrator names accepted in configuration files.
+pub const INTEGRATORS: [&str; 2] = ["rk4", "semi-implicit-euler"];
+
+/// The one factory from a configuration name to an integrator.
+pub fn integrator_by_name(name: &str) -> Option<Box<dyn Integrator>> {
+    match name {
+        "rk4" => Some(Box::new(Rk4)),
+        "semi-implicit-euler" => Some(Box::new(SemiImplicitEuler)),
+        _ => None,
+    }
+}
+
+/// Number of steps of a run of duration `duration` (s) with step `dt` (s):
+/// N = floor(D/Δt + 1e-9) (MODEL.md §4.3).
+/// Callers validate that the ratio is finite and sane before calling.
+pub fn step_count(duration: f64, dt: f64) -> u64 {
+    (duration / dt + 1e-9).floor() as u64
+}
+
+#[cfg(test)]
+mod tests;

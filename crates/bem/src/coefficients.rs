@@ -1,0 +1,49 @@
+//! Force coefficients C_L(α_e), C_D(α_e) of a wing section.
+
+/// Lift and drag coefficients of a wing section as functions of the effective angle of
+/// attack α_e ∈ [0, π/2] (rad), MODEL.md §3.2.
+///
+/// Implement this to fly other coefficient fits (a flat plate, a measured table). The
+/// blade-element model is generic over it, so calls are resolved at compile time.
+pub trait ForceCoefficients: Send + Sync {
+    /// Lift coefficient C_L (dimensionless) at α_e (rad).
+    fn lift(&self, alpha_e: f64) -> f64;
+    /// Drag coefficient C_D (dimensionless) at α_e (rad).
+    fn drag(&self, alpha_e: f64) -> f64;
+}
+
+/// Dickinson, Lehmann and Sane (1999) fits to a revolving model wing (paper eqs. 15–16),
+/// with α_e in **degrees** inside the trigonometric functions:
+///
+/// ```text
+/// C_L = 0.225 + 1.58 sin(2.13 α_e − 7.2°)
+/// C_D = 1.92 − 1.55 cos(2.04 α_e − 9.82°)
+/// ```
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Dickinson;
+
+impl Dickinson {
+    const LIFT_OFFSET: f64 = 0.225;
+    const LIFT_AMPLITUDE: f64 = 1.58;
+    const LIFT_SLOPE: f64 = 2.13;
+    const LIFT_PHASE_DEG: f64 = 7.2;
+    const DRAG_OFFSET: f64 = 1.92;
+    const DRAG_AMPLITUDE: f64 = 1.55;
+    const DRAG_SLOPE: f64 = 2.04;
+    const DRAG_PHASE_DEG: f64 = 9.82;
+}
+
+impl ForceCoefficients for Dickinson {
+    #[inline(always)]
+    fn lift(&self, alpha_e: f64) -> f64 {
+        // 2.13·α − 7.2° with α in degrees, converted once to radians for sin.
+        let arg = Self::LIFT_SLOPE * alpha_e - Self::LIFT_PHASE_DEG.to_radians();
+        Self::LIFT_OFFSET + Self::LIFT_AMPLITUDE * arg.sin()
+    }
+
+    #[inline(always)]
+    fn drag(&self, alpha_e: f64) -> f64 {
+        let arg = Self::DRAG_SLOPE * alpha_e - Self::DRAG_PHASE_DEG.to_radians();
+        Self::DRAG_OFFSET - Self::DRAG_AMPLITUDE * arg.cos()
+    }
+}

@@ -1,0 +1,326 @@
+//! Tests of the blade-element model against the properties MODEL.md §3 implies.
+#![allow(clippy::float_cmp, reason = "exact values are the property under test")]
+
+use super::*;
+use approx::assert_relative_eq;
+use proptest::prelude::*;
+use vinsect_kinematics::Sinusoidal;
+
+const MASS: f64 = 2.0e-6;
+const G: f64 = 9.81;
+
+fn kin() -> Sinusoidal {
+    Sinusoidal::new(202.0, 55f64.to_radians()).unwrap()
+}
+
+fn wing() -> Elliptic {
+    Elliptic::new(2.5e-3, 0.8e-3).unwrap()
+}
+
+fn model_with(params: AeroParams, n_tau: usize) -> BladeElement {
+    BladeElement::new(&kin(), &wing(), params, n_tau).unwrap()
+}
+
+fn model() -> BladeElement {
+    model_with(AeroParams::default(), 64)
+}
+
+/// Coefficients that switch the dynamic-pressure force off, leaving the added mass alone.
+struct NoPressure;
+impl ForceCoefficients for NoPressure {
+    fn lift(&self, _: f64) -> f64 {
+        0.0
+    }
+    fn drag(&self, _: f64) -> f64 {
+        0.0
+    }
+}
+
+/// A force scale for relative tolerances: the weight of the default insect.
+fn weight() -> f64 {
+    MASS * G
+}
+
+#[test]
+fn dickinson_fits_are_pinned() {
+    let d = Dickinson;
+    assert_relative_eq!(d.lift(35f64.to_radians()), 1.683, epsilon = 5e-4);
+    assert_relative_eq!(d.drag(35f64.to_radians()), 1.182, epsilon = 5e-4);
+    // C_L is largest where 2.13 α − 7.2° = 90°, α = 45.63°, with C_L = 0.225 + 1.58.
+    let peak = (90.0f64 + 7.2) / 2.13;
+    assert_relative_eq!(peak, 45.6, epsilon = 0.05);
+    assert_relative_eq!(d.lift(peak.to_radians()), 1.805, epsilon = 1e-12);
+    for deg in [40.0f64, 45.0, 46.0, 50.0] {
+        assert!(d.lift(deg.to_radians()) <= 1.805 + 1e-12);
+    }
+    // The non-zero ends of the fits that MODEL.md §3.2 warns about.
+    assert_relative_eq!(d.lift(0.0), 0.027, epsilon = 5e-4);
+    assert_relative_eq!(d.lift(90f64.to_radians()), 0.101, epsilon = 5e-4);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Mirror symmetry: (θ, ẋ, ẏ) → (−θ, −ẋ, ẏ) negates P and keeps H.
+    #[test]
+    fn mirror_symmetry(theta_deg in -60.0f64..60.0, vx in -2.0f64..2.0, vy in -2.0f64..2.0, phi_deg in 0.0f64..150.0) {
+        let m = model();
+        let phi = phi_deg.to_radians();
+        let a = m.wing_force(Vector2::new(vx, vy), theta_deg.to_radians(), phi);
+        let b = m.wing_force(Vector2::new(-vx, vy), -theta_deg.to_radians(), phi);
+        let tol = 1e-12 * weight() + 1e-12 * a.norm();
+        prop_assert!((a.x + b.x).abs() <= tol, "P {} vs {}", a.x, b.x);
+        prop_assert!((a.y - b.y).abs() <= tol, "H {} vs {}", a.y, b.y);
+        let ma = m.added_mass_matrix(theta_deg.to_radians());
+        let mb = m.added_mass_matrix(-theta_deg.to_radians());
+        prop_assert!((ma[(0, 0)] - mb[(0, 0)]).abs() < 1e-20 && (ma[(0, 1)] + mb[(0, 1)]).abs() < 1e-20);
+    }
+
+    /// At θ = 0 and v = 0 the two half-strokes cancel horizontally, for any φ.
+    #[test]
+    fn no_horizontal_force_in_symmetric_hover(phi_deg in 0.0f64..180.0) {
+        let f = model().wing_force(Vector2::zeros(), 0.0, phi_deg.to_radians());
+        prop_assert!(f.x.abs() < 1e-12 * weight(), "P = {}", f.x);
+    }
+
+    /// Every force is proportional to the air density.
+    #[test]
+    fn forces_linear_in_density(rho in 0.1f64..5.0, theta_deg in -45.0f64..45.0, vx in -1.0f64..1.0, vy in -1.0f64..1.0) {
+        let base = model();
+        let scaled = model_with(AeroParams { density: rho * 1.184, ..AeroParams::default() }, 64);
+        let (v, th, phi) = (Vector2::new(vx, vy), theta_deg.to_radians(), 1.5);
+        let (a, b) = (base.wing_force(v, th, phi), scaled.wing_force(v, th, phi));
+        prop_assert!((b - a * rho).norm() <= 1e-12 * b.norm().max(weight()));
+        let (ma, mb) = (base.added_mass_matrix(th), scaled.added_mass_matrix(th));
+        prop_assert!((mb - ma * rho).norm() <= 1e-12 * mb.norm());
+    }
+
+    /// With the pitching velocity and the added mass off, the hovering force is ∝ φ².
+    #[test]
+    fn translational_force_quadratic_in_amplitude(phi_deg in 1.0f64..170.0, k in 0.1f64..3.0) {
+        let params = AeroParams { rotational_velocity: false, added_mass: false, ..AeroParams::default() };
+        let m = model_with(params, 64);
+        let phi = phi_deg.to_radians();
+        let (a, b) = (m.wing_force(Vector2::zeros(), 0.2, phi), m.wing_force(Vector2::zeros(), 0.2, k * phi));
+        prop_assert!((b - a * k * k).norm() <= 1e-12 * b.norm());
+    }
+
+    /// Added mass alone at θ = 0, v = 0: no horizontal force and the same mean vertical
+    /// force for every φ (MODEL.md §3.3's known artefact).
+    #[test]
+    fn added_mass_artefact_independent_of_amplitude(phi_deg in 0.0f64..180.0) {
+        let m = BladeElement::with_coefficients(&kin(), &wing(), AeroParams::default(), 64, NoPressure).unwrap();
+        let f = m.wing_force(Vector2::zeros(), 0.0, phi_deg.to_radians());
+        let f0 = m.wing_force(Vector2::zeros(), 0.0, 0.0);
+        prop_assert!(f.x.abs() < 1e-12 * weight());
+        prop_assert!((f.y - f0.y).abs() < 1e-12 * weight());
+    }
+}
+
+/// The artefact's size, pinned: both wings lift ≈ 4.9 % of the default weight at φ = 0
+/// from the feathering term of the added mass alone. Checked against the closed form
+/// mean of cos(ωτ)·sin(α₀ cos ωτ) = J₁(α₀), with the strip sums worked here by hand.
+#[test]
+fn added_mass_artefact_size_is_pinned() {
+    let m = BladeElement::with_coefficients(&kin(), &wing(), AeroParams::default(), 64, NoPressure)
+        .unwrap();
+    let f = m.wing_force(Vector2::zeros(), 0.0, 0.0);
+    // Σ_i (π/4) ρ β c_i² Δr · (x_i − x_r) c_i over 20 midpoint strips of the ellipse.
+    let (r_len, cbar, rho) = (2.5e-3f64, 0.8e-3f64, 1.184f64);
+    let dr = r_len / 20.0;
+    let sum_c3: f64 = (0..20)
+        .map(|i| {
+            let x = 2.0 * (i as f64 + 0.5) * dr / r_len - 1.0;
+            (4.0 * cbar / PI * (1.0 - x * x).sqrt()).powi(3) * dr
+        })
+        .sum();
+    let lever_mass = PI / 4.0 * rho * 0.5 * sum_c3;
+    let a0 = 55f64.to_radians();
+    let omega = 2.0 * PI * 202.0;
+    // J₁ by its power series.
+    let j1: f64 = (0..20)
+        .map(|k| {
+            let k = k as f64;
+            let fact = |n: f64| (1..=n as u64).map(|i| i as f64).product::<f64>();
+            (-1f64).powf(k) / (fact(k) * fact(k + 1.0)) * (a0 / 2.0).powf(2.0 * k + 1.0)
+        })
+        .sum();
+    let expected = lever_mass * a0 * omega * omega * j1;
+    assert_relative_eq!(f.y, expected, max_relative = 1e-10);
+    let fraction = 2.0 * f.y / weight();
+    assert!((0.048..0.050).contains(&fraction), "2H/mg = {fraction}");
+}
+
+/// One strip at one instant, worked by hand from the printed equations (9)–(18),
+/// (21)–(24) with MODEL.md's decisions, without the crate's helpers.
+#[test]
+fn one_strip_one_instant_by_hand() {
+    let (r_len, cbar, rho, f_hz) = (2.5e-3f64, 0.8e-3f64, 1.184f64, 202.0f64);
+    let a0 = 55f64.to_radians();
+    let params = AeroParams {
+        n_span: 1,
+        ..AeroParams::default()
+    };
+    let m = BladeElement::new(&kin(), &wing(), params, 4).unwrap();
+    let (theta, phi) = (0.3f64, 1.2f64);
+    let (xd, yd) = (0.3f64, -0.2f64);
+    let (xdd, ydd) = (1.5f64, -2.0f64);
+    let hist = m.cycle_history(Vector2::new(xd, yd), theta, phi, Vector2::new(xdd, ydd));
+
+    // Sample j = 0 of N_τ = 4: τ = T/8, in the half-stroke moving along +e_s.
+    let omega = 2.0 * PI * f_hz;
+    let tau = 1.0 / f_hz / 8.0;
+    let r = r_len / 2.0; // the single strip's midpoint
+    let dr = r_len;
+    let c = 4.0 * cbar / PI; // elliptic chord at mid-span
+    let phi_w_dot = phi * omega * (omega * tau).cos();
+    let phi_w_ddot = -phi * omega * omega * (omega * tau).sin();
+    let alpha_p = a0 * (omega * tau).cos();
+    let alpha_p_dot = -a0 * omega * (omega * tau).sin();
+    let alpha_p_ddot = -a0 * omega * omega * (omega * tau).cos();
+    let v_t = r * phi_w_dot; // eq. (9)
+    let v_r = -(0.75 - 0.25) * c * alpha_p_dot; // eq. (10), sign of MODEL.md §3.1
+    let us = v_t + v_r * alpha_p.cos() + xd * theta.cos() - yd * theta.sin();
+    let un = v_r * alpha_p.sin() - xd * theta.sin() - yd * theta.cos();
+    assert!(us > 0.0);
+    let v2 = us * us + un * un; // eq. (11)
+    let alpha_re = (un / us).atan(); // eq. (12)
+    let alpha_e = (PI / 2.0 - alpha_p + alpha_re).to_degrees(); // MODEL.md §3.2
+    let cl = 0.225 + 1.58 * (2.13 * alpha_e - 7.2).to_radians().sin(); // eq. (15)
+    let cd = 1.92 - 1.55 * (2.04 * alpha_e - 9.82).to_radians().cos(); // eq. (16)
+    let dl = 0.5 * rho * c * v2 * cl * dr; // eq. (13)
+    let dd = 0.5 * rho * c * v2 * cd * dr; // eq. (14)
+    let dp = dl * (theta + alpha_re).sin() - dd * (theta + alpha_re).cos(); // eq. (17)
+    let dh = dl * (theta + alpha_re).cos() + dd * (theta + alpha_re).sin(); // eq. (18)
+    // Added mass, eqs. (21)–(24) with the completed eq. (22).
+    let vn_dot = r * phi_w_ddot * alpha_p.cos() - 0.5 * c * alpha_p_ddot
+        + (xdd * theta.cos() - ydd * theta.sin()) * alpha_p.cos()
+        - (xdd * theta.sin() + ydd * theta.cos()) * alpha_p.sin();
+    let fa = PI / 4.0 * rho * c * c * vn_dot * 1.0 * dr;
+    let pa = -fa * (theta + alpha_p).cos();
+    let ha = fa * (theta + alpha_p).sin();
+
+    let s = hist[0];
+    assert_relative_eq!(s.tau, tau, max_relative = 1e-15);
+    let dyn_force = s.lift + s.drag;
+    assert_relative_eq!(dyn_force.x, dp, max_relative = 1e-12);
+    assert_relative_eq!(dyn_force.y, dh, max_relative = 1e-12);
+    assert_relative_eq!(s.added_mass.x, pa, max_relative = 1e-12);
+    assert_relative_eq!(s.added_mass.y, ha, max_relative = 1e-12);
+    // The lift component alone, along (sin, cos)(θ + α_RE).
+    assert_relative_eq!(
+        s.lift.x,
+        dl * (theta + alpha_re).sin(),
+        max_relative = 1e-12
+    );
+    // The cycle average is the mean of the instants, and splits as F_wing + M_a a.
+    let mean: Vector2<f64> = hist
+        .iter()
+        .map(|h| h.lift + h.drag + h.added_mass)
+        .sum::<Vector2<f64>>()
+        / hist.len() as f64;
+    let split = m.wing_force(Vector2::new(xd, yd), theta, phi)
+        + m.added_mass_matrix(theta) * Vector2::new(xdd, ydd);
+    assert_relative_eq!(mean.x, split.x, max_relative = 1e-12);
+    assert_relative_eq!(mean.y, split.y, max_relative = 1e-12);
+}
+
+/// Signs at (near) the hover trim, φ ≈ 97° (MODEL.md §8): more amplitude lifts more,
+/// positive θ pushes forward, and the flapping wings damp the body's motion.
+#[test]
+fn signs_near_hover() {
+    let m = model();
+    let phi = 97f64.to_radians();
+    let h = 1e-6;
+    let f = |vx: f64, vy: f64, th: f64, ph: f64| m.wing_force(Vector2::new(vx, vy), th, ph);
+    let d_h_d_phi = (f(0.0, 0.0, 0.0, phi + h).y - f(0.0, 0.0, 0.0, phi - h).y) / (2.0 * h);
+    let d_p_d_theta = (f(0.0, 0.0, h, phi).x - f(0.0, 0.0, -h, phi).x) / (2.0 * h);
+    let d_p_d_vx = (f(h, 0.0, 0.0, phi).x - f(-h, 0.0, 0.0, phi).x) / (2.0 * h);
+    let d_h_d_vy = (f(0.0, h, 0.0, phi).y - f(0.0, -h, 0.0, phi).y) / (2.0 * h);
+    assert!(d_h_d_phi > 0.0, "dH/dphi = {d_h_d_phi}");
+    assert!(d_p_d_theta > 0.0, "dP/dtheta = {d_p_d_theta}");
+    assert!(d_p_d_vx < 0.0, "dP/dvx = {d_p_d_vx}");
+    assert!(d_h_d_vy < 0.0, "dH/dvy = {d_h_d_vy}");
+    // At θ = 0, v = 0 the force is vertical and of the order of the weight per wing.
+    let hover = f(0.0, 0.0, 0.0, phi);
+    assert!(hover.y > 0.3 * weight() && hover.y < weight());
+}
+
+/// The velocity of a strip moving straight along its leading edge (a = 0) makes no lift,
+/// by the tie rule: at φ = 0, v = 0, τ = T/4-like samples the chord is vertical.
+#[test]
+fn zero_amplitude_makes_no_dynamic_lift_from_translation() {
+    let params = AeroParams {
+        rotational_velocity: false,
+        ..AeroParams::default()
+    };
+    let m = BladeElement::with_coefficients(&kin(), &wing(), params, 64, Dickinson).unwrap();
+    let hist = m.cycle_history(Vector2::zeros(), 0.0, 0.0, Vector2::zeros());
+    for s in hist {
+        assert_eq!(s.lift, Vector2::zeros());
+        assert_eq!(s.drag, Vector2::zeros());
+    }
+}
+
+/// Quadrature convergence: N_τ = 64 against 4096 and N_r = 20 against 400, at hover
+/// and in forward flight. The bounds are the measured differences with a margin.
+#[test]
+fn quadrature_convergence() {
+    let cases = [
+        (Vector2::zeros(), 0.0, 97f64.to_radians()),
+        (Vector2::new(0.5, 0.2), 0.3, 1.2),
+    ];
+    for (v, th, phi) in cases {
+        let base = model().wing_force(v, th, phi);
+        let fine_tau = model_with(AeroParams::default(), 4096).wing_force(v, th, phi);
+        let fine_span = model_with(
+            AeroParams {
+                n_span: 400,
+                ..AeroParams::default()
+            },
+            64,
+        )
+        .wing_force(v, th, phi);
+        let rel_tau = (base - fine_tau).norm() / fine_tau.norm();
+        let rel_span = (base - fine_span).norm() / fine_span.norm();
+        println!(
+            "v = {v:?}, θ = {th}, φ = {phi}: N_τ 64 vs 4096: {rel_tau:.3e}; N_r 20 vs 400: {rel_span:.3e}"
+        );
+        assert!(rel_tau < 2e-5, "N_τ convergence {rel_tau:e}");
+        assert!(rel_span < 8e-3, "N_r convergence {rel_span:e}");
+    }
+}
+
+#[test]
+fn invalid_parameters_are_errors() {
+    let bad = |p: AeroParams| BladeElement::new(&kin(), &wing(), p, 64).unwrap_err();
+    assert!(matches!(
+        bad(AeroParams {
+            density: 0.0,
+            ..Default::default()
+        }),
+        BemError::Parameter { .. }
+    ));
+    assert!(matches!(
+        bad(AeroParams {
+            density: f64::NAN,
+            ..Default::default()
+        }),
+        BemError::Parameter { .. }
+    ));
+    assert!(matches!(
+        bad(AeroParams {
+            n_span: 0,
+            ..Default::default()
+        }),
+        BemError::Strips { .. }
+    ));
+    assert!(matches!(
+        bad(AeroParams {
+            action_point: 1.5,
+            ..Default::default()
+        }),
+        BemError::Parameter { .. }
+    ));
+    assert!(BladeElement::new(&kin(), &wing(), AeroParams::default(), 66).is_err());
+}

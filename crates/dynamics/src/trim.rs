@@ -1,0 +1,181 @@
+//! Hover trim (MODEL.md §5.1): θ̄ = 0 and the smallest φ̄ in [φ_min, φ_max] with
+//! 2H(v = 0, θ = 0, φ̄) = m g.
+
+use nalgebra::Vector2;
+
+use crate::Insect;
+
+/// The hover equilibrium.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HoverTrim {
+    /// Trim stroke angle θ̄ (rad); 0 by the symmetry of hover.
+    pub theta: f64,
+    /// Trim stroke amplitude φ̄ (rad).
+    pub phi: f64,
+    /// Lift residual 2H − m g (N) at the trim.
+    pub lift_residual: f64,
+    /// Horizontal force of both wings 2P (N) at the trim (zero up to rounding).
+    pub horizontal_force: f64,
+    /// Number of force evaluations the root finder used.
+    pub evaluations: usize,
+}
+
+/// Why no hover trim was found.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TrimError {
+    /// Even the largest allowed amplitude does not lift the insect.
+    #[error(
+        "no hover trim: the largest allowed stroke amplitude phi = {phi_max_deg} deg lifts {lift_n:.6e} N \
+         against a weight of {weight_n:.6e} N ({percent:.1} %)"
+    )]
+    TooLittleLift {
+        /// The upper limit of φ (degrees).
+        phi_max_deg: f64,
+        /// The lift 2H (N) at that amplitude.
+        lift_n: f64,
+        /// The weight m g (N).
+        weight_n: f64,
+        /// Lift as a percentage of the weight.
+        percent: f64,
+    },
+    /// Even the smallest allowed amplitude lifts more than the weight.
+    #[error(
+        "no hover trim: the smallest allowed stroke amplitude phi = {phi_min_deg} deg already lifts {lift_n:.6e} N, \
+         more than the weight of {weight_n:.6e} N"
+    )]
+    TooMuchLift {
+        /// The lower limit of φ (degrees).
+        phi_min_deg: f64,
+        /// The lift 2H (N) at that amplitude.
+        lift_n: f64,
+        /// The weight m g (N).
+        weight_n: f64,
+    },
+    /// The limits do not form an interval.
+    #[error("stroke amplitude limits must satisfy min < max, got [{min_deg}, {max_deg}] deg")]
+    Limits {
+        /// Lower limit (degrees).
+        min_deg: f64,
+        /// Upper limit (degrees).
+        max_deg: f64,
+    },
+    /// The hover force is not vertical: the wing model is not mirror-symmetric.
+    #[error("the hover force is not vertical: 2P = {horizontal_n:e} N exceeds 1e-9 m g")]
+    NotVertical {
+        /// 2P (N) at the trim.
+        horizontal_n: f64,
+    },
+    /// The force evaluation failed or returned a non-finite value.
+    #[error("the lift at phi = {phi_deg} deg is not finite")]
+    NonFinite {
+        /// Amplitude (degrees) of the failed evaluation.
+        phi_deg: f64,
+    },
+}
+
+/// Number of sub-intervals scanned for the first sign change of 2H − m g.
+const SCAN: usize = 64;
+
+/// Finds the hover trim of `insect` with φ limited to [`phi_min`, `phi_max`] (rad).
+///
+/// 2H − m g is scanned on 64 equal sub-intervals for its first sign change (the smallest
+/// root, MODEL.md §5.1), then bisected until the bracket cannot shrink in floating point
+/// (|error| far below 1e-12 rad). Bisection rather than Brent's method: the lift has
+/// tiny jumps (MODEL.md §3.2), where superlinear methods lose their advantage, and the
+/// bracket's end with the smaller residual is returned. A root that lies with another one
+/// inside the same sub-interval of width (φ_max − φ_min)/64 is not resolved as separate.
+pub fn hover_trim(insect: &Insect, phi_min: f64, phi_max: f64) -> Result<HoverTrim, TrimError> {
+    if !(phi_min.is_finite() && phi_max.is_finite() && phi_min < phi_max) {
+        return Err(TrimError::Limits {
+            min_deg: phi_min.to_degrees(),
+            max_deg: phi_max.to_degrees(),
+        });
+    }
+    let weight = insect.body().weight();
+    let mut evaluations = 0;
+    let mut excess = |phi: f64| -> Result<f64, TrimError> {
+        evaluations += 1;
+        let h = 2.0 * insect.aero().wing_force(Vector2::zeros(), 0.0, phi).y - weight;
+        if h.is_finite() {
+            Ok(h)
+        } else {
+            Err(TrimError::NonFinite {
+                phi_deg: phi.to_degrees(),
+            })
+        }
+    };
+    let g_min = excess(phi_min)?;
+    if g_min == 0.0 {
+        return finish(insect, phi_min, g_min, evaluations);
+    }
+    if g_min > 0.0 {
+        return Err(TrimError::TooMuchLift {
+            phi_min_deg: phi_min.to_degrees(),
+            lift_n: g_min + weight,
+            weight_n: weight,
+        });
+    }
+    let mut bracket = None;
+    let (mut lo, mut g_lo) = (phi_min, g_min);
+    for k in 1..=SCAN {
+        let hi = if k == SCAN {
+            phi_max
+        } else {
+            phi_min + (phi_max - phi_min) * k as f64 / SCAN as f64
+        };
+        let g_hi = excess(hi)?;
+        if g_hi >= 0.0 {
+            bracket = Some((lo, g_lo, hi, g_hi));
+            break;
+        }
+        (lo, g_lo) = (hi, g_hi);
+    }
+    let Some((mut lo, mut g_lo, mut hi, mut g_hi)) = bracket else {
+        return Err(TrimError::TooLittleLift {
+            phi_max_deg: phi_max.to_degrees(),
+            lift_n: g_lo + weight,
+            weight_n: weight,
+            percent: 100.0 * (g_lo + weight) / weight,
+        });
+    };
+    // Invariant: g_lo < 0 ≤ g_hi.
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        let g = excess(mid)?;
+        if g < 0.0 {
+            (lo, g_lo) = (mid, g);
+        } else {
+            (hi, g_hi) = (mid, g);
+        }
+    }
+    let (phi, g) = if g_lo.abs() < g_hi.abs() {
+        (lo, g_lo)
+    } else {
+        (hi, g_hi)
+    };
+    finish(insect, phi, g, evaluations)
+}
+
+fn finish(
+    insect: &Insect,
+    phi: f64,
+    residual: f64,
+    evaluations: usize,
+) -> Result<HoverTrim, TrimError> {
+    let horizontal = 2.0 * insect.aero().wing_force(Vector2::zeros(), 0.0, phi).x;
+    if horizontal.abs() >= 1e-9 * insect.body().weight() {
+        return Err(TrimError::NotVertical {
+            horizontal_n: horizontal,
+        });
+    }
+    Ok(HoverTrim {
+        theta: 0.0,
+        phi,
+        lift_residual: residual,
+        horizontal_force: horizontal,
+        evaluations,
+    })
+}
