@@ -1,1 +1,56 @@
-fn main() {}
+//! `vinsect`: the command-line simulator of a virtual fruit fly's free flight.
+//!
+//! Data go to stdout and files; diagnostics to stderr. Exit codes, the same for every
+//! subcommand: 0 success; 2 invalid input (flags, config values, malformed files);
+//! 3 the model cannot do what was asked (no hover trim, no stabilising gain, a diverging
+//! flight); 4 an input/output failure.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod commands;
+mod error;
+mod output;
+
+/// Simulator of the free flight of a virtual fruit fly: a 2-D point mass with flapping
+/// wings (quasi-steady blade-element aerodynamics) steered by an optimal regulator.
+///
+/// Angles on the command line are in degrees; everything else is SI (m, s, kg, N).
+#[derive(Debug, Parser)]
+#[command(name = "vinsect", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    Forces(commands::ForcesArgs),
+    Hover(commands::HoverArgs),
+    Care(commands::CareArgs),
+    Run(commands::RunArgs),
+    Presets(commands::PresetsArgs),
+    Config(commands::ConfigArgs),
+    Plot(commands::PlotArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Forces(a) => commands::forces(&a),
+        Command::Hover(a) => commands::hover(&a),
+        Command::Care(a) => commands::care(&a),
+        Command::Run(a) => commands::run(&a),
+        Command::Presets(a) => commands::presets(&a),
+        Command::Config(a) => commands::config(&a),
+        Command::Plot(a) => commands::plot(&a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}

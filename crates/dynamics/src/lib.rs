@@ -176,10 +176,20 @@ impl Insect {
 
     /// Resolves the forces at velocity `v` (m/s) under `input` (MODEL.md §4.2).
     pub fn forces(&self, v: Vector2<f64>, input: &Input) -> Result<Forces, DynamicsError> {
+        self.resolve(v, input, self.body.drag(v))
+    }
+
+    /// The acceleration (m/s²) at velocity `v` with the body drag left out: the part of
+    /// the dynamics that the linearisation differentiates numerically, the body drag's
+    /// derivative being exactly zero at v = 0 (MODEL.md §5.2).
+    pub fn acceleration_without_body_drag(&self, v: Vector2<f64>, input: &Input) -> Result<Vector2<f64>, DynamicsError> {
+        self.resolve(v, input, Vector2::zeros()).map(|f| f.acceleration)
+    }
+
+    fn resolve(&self, v: Vector2<f64>, input: &Input, drag: Vector2<f64>) -> Result<Forces, DynamicsError> {
         let m = self.body.mass;
         let wing = self.aero.wing_force(v, input.theta, input.phi);
         let ma = self.aero.added_mass_matrix(input.theta);
-        let drag = self.body.drag(v);
         let rhs = 2.0 * wing - drag + Vector2::new(0.0, -m * self.body.gravity);
         let lhs = Matrix2::identity() * m - 2.0 * ma;
         let acceleration =
@@ -218,10 +228,22 @@ fn solve2(a: &Matrix2<f64>, b: &Vector2<f64>) -> Option<Vector2<f64>> {
 
 /// One time step of the state under a held input: the seam for time-stepping schemes.
 pub trait Integrator: Send + Sync {
+    /// Advances `state` by `dt` (s) under the held `input`, given `start_acceleration`,
+    /// the acceleration (m/s²) at `state` that the caller has already resolved (the
+    /// simulation loop records it, so it is not evaluated twice).
+    fn step_from(&self, plant: &dyn Plant, state: &State, input: &Input, dt: f64, start_acceleration: Vector2<f64>) -> State;
+
     /// Advances `state` by `dt` (s) under the held `input`.
-    fn step(&self, plant: &dyn Plant, state: &State, input: &Input, dt: f64) -> State;
+    fn step(&self, plant: &dyn Plant, state: &State, input: &Input, dt: f64) -> State {
+        let a0 = plant.acceleration(state, input);
+        self.step_from(plant, state, input, dt, a0)
+    }
+
     /// Name used in configuration files and outputs.
     fn name(&self) -> &'static str;
+
+    /// Acceleration evaluations per step (including the one at the start state).
+    fn stages(&self) -> usize;
 }
 
 fn derivative(plant: &dyn Plant, s: &State, input: &Input) -> State {
@@ -234,8 +256,8 @@ fn derivative(plant: &dyn Plant, s: &State, input: &Input) -> State {
 pub struct Rk4;
 
 impl Integrator for Rk4 {
-    fn step(&self, plant: &dyn Plant, s: &State, input: &Input, dt: f64) -> State {
-        let k1 = derivative(plant, s, input);
+    fn step_from(&self, plant: &dyn Plant, s: &State, input: &Input, dt: f64, a0: Vector2<f64>) -> State {
+        let k1 = State::new(s[2], s[3], a0.x, a0.y);
         let k2 = derivative(plant, &(s + k1 * (dt / 2.0)), input);
         let k3 = derivative(plant, &(s + k2 * (dt / 2.0)), input);
         let k4 = derivative(plant, &(s + k3 * dt), input);
@@ -245,6 +267,10 @@ impl Integrator for Rk4 {
     fn name(&self) -> &'static str {
         "rk4"
     }
+
+    fn stages(&self) -> usize {
+        4
+    }
 }
 
 /// Semi-implicit (symplectic) Euler: v ← v + Δt·a(v), then x ← x + Δt·v (MODEL.md §4.3).
@@ -252,14 +278,17 @@ impl Integrator for Rk4 {
 pub struct SemiImplicitEuler;
 
 impl Integrator for SemiImplicitEuler {
-    fn step(&self, plant: &dyn Plant, s: &State, input: &Input, dt: f64) -> State {
-        let a = plant.acceleration(s, input);
+    fn step_from(&self, _plant: &dyn Plant, s: &State, _input: &Input, dt: f64, a: Vector2<f64>) -> State {
         let (vx, vy) = (s[2] + dt * a.x, s[3] + dt * a.y);
         State::new(s[0] + dt * vx, s[1] + dt * vy, vx, vy)
     }
 
     fn name(&self) -> &'static str {
         "semi-implicit-euler"
+    }
+
+    fn stages(&self) -> usize {
+        1
     }
 }
 

@@ -1,0 +1,314 @@
+//! The one configuration schema of vinsect: a TOML scenario file with a section per layer.
+//!
+//! Angles are in degrees at this edge (keys ending in `_deg`) and converted to radians
+//! once, when the layers are built ([`crate::build`]). Every other quantity is SI; the
+//! unit is in the key name or in the field's doc comment. Every value of MODEL.md §7 is
+//! the default. Unknown keys are errors.
+
+use serde::{Deserialize, Serialize};
+
+/// A complete scenario: physics, controller, simulation and flight.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct Config {
+    /// The body.
+    pub insect: InsectConfig,
+    /// The wing: geometry and kinematics.
+    pub wing: WingConfig,
+    /// The air.
+    pub air: AirConfig,
+    /// The blade-element model's resolution and switches.
+    pub aero: AeroConfig,
+    /// The controller: input limits and LQR weights.
+    pub control: ControlConfig,
+    /// Time stepping.
+    pub sim: SimConfig,
+    /// The flight: start, target or reference curve.
+    pub scenario: ScenarioConfig,
+}
+
+/// `[insect]`: the body (Table 2, paper §2.3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct InsectConfig {
+    /// Body mass m (kg, default 2.0e-6).
+    pub mass_kg: f64,
+    /// Gravitational acceleration g (m/s², default 9.81).
+    pub gravity_m_s2: f64,
+    /// Body drag coefficient C_f (default 1.0).
+    pub body_drag_coefficient: f64,
+    /// Radius of the spherical body for the drag area S = π r² (m); absent means the wing
+    /// length, as in the paper §2.3.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub body_radius_m: Option<f64>,
+}
+
+impl Default for InsectConfig {
+    fn default() -> Self {
+        Self { mass_kg: 2.0e-6, gravity_m_s2: 9.81, body_drag_coefficient: 1.0, body_radius_m: None }
+    }
+}
+
+/// The planform kinds accepted in `wing.planform`.
+pub const PLANFORMS: [&str; 2] = ["elliptic", "table"];
+
+/// `[wing]`: geometry and kinematics of one wing (both wings are identical).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WingConfig {
+    /// Wing length R (m, default 2.5e-3).
+    pub length_m: f64,
+    /// Flapping frequency f (Hz, default 202).
+    pub frequency_hz: f64,
+    /// Feathering amplitude α₀ (degrees, default 55), in (0, 90).
+    pub feathering_amplitude_deg: f64,
+    /// Planform: `"elliptic"` (from `mean_chord_m`) or `"table"` (from `planform_table`).
+    pub planform: String,
+    /// Mean chord c̄ of the elliptic planform (m, default 0.8e-3).
+    pub mean_chord_m: f64,
+    /// Tabulated planform: points [r/R, c/R], r/R increasing in [0, 1].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub planform_table: Option<Vec<[f64; 2]>>,
+    /// Feathering axis x_r as a fraction of the chord from the leading edge (default 0.25).
+    pub feathering_axis_chord_fraction: f64,
+    /// Force action point x_i as a fraction of the chord (default 0.75, Walker's ¾ chord).
+    pub action_point_chord_fraction: f64,
+    /// Added-mass coefficient β_n (default 1.0).
+    pub added_mass_coefficient: f64,
+}
+
+impl Default for WingConfig {
+    fn default() -> Self {
+        Self {
+            length_m: 2.5e-3,
+            frequency_hz: 202.0,
+            feathering_amplitude_deg: 55.0,
+            planform: "elliptic".into(),
+            mean_chord_m: 0.8e-3,
+            planform_table: None,
+            feathering_axis_chord_fraction: 0.25,
+            action_point_chord_fraction: 0.75,
+            added_mass_coefficient: 1.0,
+        }
+    }
+}
+
+/// `[air]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AirConfig {
+    /// Air density ρ (kg/m³, default 1.184).
+    pub density_kg_m3: f64,
+}
+
+impl Default for AirConfig {
+    fn default() -> Self {
+        Self { density_kg_m3: 1.184 }
+    }
+}
+
+/// The force-evaluation kernels accepted in `aero.kernel`.
+pub const KERNELS: [&str; 1] = ["scalar"];
+
+/// `[aero]`: resolution and switches of the blade-element model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AeroConfig {
+    /// Spanwise strips N_r (default 20, as in the paper).
+    pub n_span: usize,
+    /// Samples per wing beat N_τ (default 64; a multiple of 4).
+    pub n_tau: usize,
+    /// Include the pitching velocity V_r of eq. (10) (default true).
+    pub rotational_velocity: bool,
+    /// Include the added-mass force of eqs. (21)–(24) (default true).
+    pub added_mass: bool,
+    /// Force coefficients: `"dickinson"` (eqs. 15–16, the only fit shipped).
+    pub coefficients: String,
+    /// Force-evaluation kernel: `"scalar"` (the straightforward loop).
+    pub kernel: String,
+}
+
+impl Default for AeroConfig {
+    fn default() -> Self {
+        Self {
+            n_span: 20,
+            n_tau: 64,
+            rotational_velocity: true,
+            added_mass: true,
+            coefficients: "dickinson".into(),
+            kernel: "scalar".into(),
+        }
+    }
+}
+
+/// `[control]`: input limits (MODEL.md §5.3) and LQR weights (eq. 32).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControlConfig {
+    /// Lower limit of the stroke angle θ (degrees, default −90).
+    pub theta_min_deg: f64,
+    /// Upper limit of the stroke angle θ (degrees, default 90).
+    pub theta_max_deg: f64,
+    /// Lower limit of the stroke amplitude φ (degrees, default 0).
+    pub phi_min_deg: f64,
+    /// Upper limit of the stroke amplitude φ (degrees, default 180).
+    pub phi_max_deg: f64,
+    /// Diagonal of Q for X = (y, ẏ, x, ẋ) in m and m/s (default [1, 1, 1, 1]).
+    pub q_diag: [f64; 4],
+    /// Diagonal of R for U = (θ̃, φ̃) in rad (default [1, 1]).
+    pub r_diag: [f64; 2],
+    /// Full Q (4×4, row-major); replaces `q_diag` when given.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub q: Option<[[f64; 4]; 4]>,
+    /// Full R (2×2, row-major); replaces `r_diag` when given.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub r: Option<[[f64; 2]; 2]>,
+    /// Central-difference step for the linearisation (rad and m/s, default 1e-6,
+    /// accepted 1e-7 to 1e-5, MODEL.md §5.2).
+    pub linearization_step: f64,
+}
+
+impl Default for ControlConfig {
+    fn default() -> Self {
+        Self {
+            theta_min_deg: -90.0,
+            theta_max_deg: 90.0,
+            phi_min_deg: 0.0,
+            phi_max_deg: 180.0,
+            q_diag: [1.0; 4],
+            r_diag: [1.0; 2],
+            q: None,
+            r: None,
+            linearization_step: 1e-6,
+        }
+    }
+}
+
+/// `[sim]`: time stepping (MODEL.md §4.3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimConfig {
+    /// Sampling period Δt (s, default 4.95e-3, Table 1).
+    pub dt_s: f64,
+    /// Duration D (s); absent means 10 s for point to point and 40 s for tracking.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub duration_s: Option<f64>,
+    /// Integrator: `"rk4"` (default) or `"semi-implicit-euler"`.
+    pub integrator: String,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self { dt_s: 4.95e-3, duration_s: None, integrator: "rk4".into() }
+    }
+}
+
+/// The scenario kinds accepted in `scenario.kind`.
+pub const KINDS: [&str; 2] = ["point-to-point", "tracking"];
+/// The reference curves accepted in `scenario.curve`.
+pub const CURVES: [&str; 2] = ["paper-cosine", "polyline"];
+
+/// `[scenario]`: the flight (paper §3, MODEL.md §6).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ScenarioConfig {
+    /// Name of the scenario (used for the default output folder `runs/<name>`).
+    pub name: String,
+    /// `"point-to-point"` (a fixed target, §6.1) or `"tracking"` (a reference curve, §6.2).
+    pub kind: String,
+    /// Start position [x, y] (m, default [0, 0]).
+    pub start: [f64; 2],
+    /// Start velocity [ẋ, ẏ] (m/s, default [0, 0]).
+    pub start_velocity: [f64; 2],
+    /// Fixed target [x, y] (m, default [1, 1]) for point to point.
+    pub target: [f64; 2],
+    /// Reference curve for tracking: `"paper-cosine"` (eq. 36) or `"polyline"`.
+    pub curve: String,
+    /// Polyline points [[x, y], …] (m) when `curve = "polyline"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub points: Option<Vec<[f64; 2]>>,
+    /// Look-ahead arc length Δs from the closest point to the target (m, default 0.1).
+    pub lookahead_m: f64,
+    /// Tracking ends when the insect is within this distance of the curve's end
+    /// (m, default 0.01).
+    pub end_tolerance_m: f64,
+}
+
+impl Default for ScenarioConfig {
+    fn default() -> Self {
+        Self {
+            name: "paper-point-to-point".into(),
+            kind: "point-to-point".into(),
+            start: [0.0, 0.0],
+            start_velocity: [0.0, 0.0],
+            target: [1.0, 1.0],
+            curve: "paper-cosine".into(),
+            points: None,
+            lookahead_m: 0.1,
+            end_tolerance_m: 0.01,
+        }
+    }
+}
+
+impl Config {
+    /// The duration D (s), resolving the kind-dependent default.
+    pub fn duration(&self) -> f64 {
+        self.sim.duration_s.unwrap_or(if self.scenario.kind == "tracking" { 40.0 } else { 10.0 })
+    }
+
+    /// The body radius for the drag area (m), resolving the default (the wing length).
+    pub fn body_radius(&self) -> f64 {
+        self.insect.body_radius_m.unwrap_or(self.wing.length_m)
+    }
+
+    /// The configuration with every default that depends on other keys written out, so
+    /// that writing it and reading it back repeats a run exactly.
+    pub fn resolved(&self) -> Self {
+        let mut c = self.clone();
+        c.insect.body_radius_m = Some(self.body_radius());
+        c.sim.duration_s = Some(self.duration());
+        c
+    }
+}
+
+/// A complete scenario file with every key, its unit and its default as comments
+/// (`vinsect config --defaults`). A test checks it parses to the defaults.
+pub const DEFAULTS_TOML: &str = include_str!("defaults.toml");
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn documented_defaults_are_the_defaults() {
+        let parsed: Config = toml::from_str(DEFAULTS_TOML).unwrap();
+        let mut expected = Config::default();
+        expected.sim.duration_s = Some(10.0);
+        assert_eq!(parsed, expected);
+    }
+
+    #[test]
+    fn resolved_config_round_trips() {
+        for kind in ["point-to-point", "tracking"] {
+            let mut c = Config::default();
+            c.scenario.kind = kind.into();
+            let text = toml::to_string(&c.resolved()).unwrap();
+            let back: Config = toml::from_str(&text).unwrap();
+            assert_eq!(back, c.resolved());
+            assert_eq!(back.duration(), if kind == "tracking" { 40.0 } else { 10.0 });
+        }
+    }
+
+    #[test]
+    fn commented_optional_keys_parse() {
+        // The optional keys shown as comments in the defaults file are valid when enabled.
+        let text: String = DEFAULTS_TOML
+            .lines()
+            .map(|l| if l.starts_with("# ") && l.contains(" = ") { &l[2..] } else { l })
+            .collect::<Vec<_>>()
+            .join("\n");
+        let c: Config = toml::from_str(&text).unwrap();
+        assert_eq!(c.insect.body_radius_m, Some(2.5e-3));
+        assert!(c.wing.planform_table.is_some() && c.control.q.is_some() && c.scenario.points.is_some());
+    }
+}
