@@ -1,0 +1,1116 @@
+//! The continuous-time algebraic Riccati equation AᵀP + PA + Q − PBR⁻¹BᵀP = 0.
+//!
+//! Pipeline of [`solve_care_with`]:
+//!
+//! 1. validate shapes, finiteness, symmetry of Q and R, R ≻ 0, Q ⪰ 0; form
+//!    G = BR⁻¹Bᵀ through a Cholesky factor of R;
+//! 2. balance: a symplectic diagonal similarity diag(D, D⁻¹) of the Hamiltonian (powers
+//!    of two, so exact), then a scalar ρ (power of two) that equalises ‖Q‖_F and ‖G‖_F —
+//!    i.e. solve the equivalent CARE (D⁻¹AD, ρD⁻¹GD⁻¹, DQD/ρ) whose solution is
+//!    P̃ = DPD/ρ;
+//! 3. real eigen-decomposition of the balanced Hamiltonian (faer `evd_real`); refuse
+//!    eigenvalues with |Re λ| ≤ ε‖H‖_F; orthonormal basis [U₁; U₂] of the n stable
+//!    eigenvectors (real and imaginary parts of complex pairs); P̃ = U₂U₁⁻¹;
+//! 4. Newton–Kleinman refinement in factored form (residual and gain from B and the
+//!    Cholesky factor of R), each Lyapunov equation solved by the Kronecker (n ≤ 8) or
+//!    matrix-sign (n > 8) route of [`crate::sign`], each step accepted only if the
+//!    residual falls;
+//! 5. unscale, compute K, the residual, the closed-loop eigenvalues, and check them.
+//!
+//! If step 3 gives a singular U₁ or step 5 fails, the stable subspace is recomputed
+//! from the matrix sign function of H (Roberts/Byers: [W₁₂; W₂₂ + I] P = −[W₁₁ + I; W₂₁]
+//! in the least-squares sense) and steps 4–5 are repeated.
+
+// `!(x > tol)` is used on purpose throughout: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use faer::diag::Diag;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::evd::{self, ComputeEigenvectors};
+use faer::linalg::solvers::{DenseSolveCore, Llt};
+use faer::prelude::*;
+use faer::{Mat, MatRef, Side};
+
+use crate::LqrError;
+use crate::sign::{lyapunov, matrix_sign};
+use crate::util::{all_finite, asymmetry, norm_1, symmetric_part, symmetrize};
+
+const EPS: f64 = f64::EPSILON;
+
+/// Tolerances and switches of [`solve_care_with`] and [`check_care_solution`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CareOptions {
+    /// ε of the imaginary-axis test: an eigenvalue of the (balanced) Hamiltonian with
+    /// |Re λ| ≤ ε·‖H‖_F means there is no stabilising solution. Default 1e-10.
+    pub axis_tolerance: f64,
+    /// Largest accepted normalised residual ‖Res‖_F / (‖Q‖_F + 2‖A‖_F‖P‖_F + ‖BᵀP‖_F‖K‖_F) of
+    /// the returned P (residual relative to the size of its terms: a scale-free backward
+    /// error). Default 1e-10.
+    pub residual_tolerance: f64,
+    /// Largest accepted max|X\[i,j\] − X\[j,i\]| / max|X\[i,j\]| for Q and R (they are
+    /// symmetrised before use). Default 1e-10.
+    pub symmetry_tolerance: f64,
+    /// U₁ (from an orthonormal basis of the stable subspace) with a 1-norm condition
+    /// estimate above this is "singular to working precision". Default 1e14.
+    pub max_u1_condition: f64,
+    /// Balance the Hamiltonian (symplectic diagonal scaling and Q/G scaling). Default
+    /// `true`.
+    pub balance: bool,
+    /// Run Newton–Kleinman refinement. Default `true`; `false` returns the plain
+    /// eigenvector solution (still checked).
+    pub refine: bool,
+    /// Largest number of Newton steps tried (accepted or not). Default 10.
+    pub max_newton_steps: usize,
+    /// Compute [`CareDiagnostics::forward_error_estimate`] (one extra Lyapunov solve).
+    /// Default `true`.
+    pub estimate_error: bool,
+}
+
+impl Default for CareOptions {
+    fn default() -> Self {
+        Self {
+            axis_tolerance: 1e-10,
+            residual_tolerance: 1e-10,
+            symmetry_tolerance: 1e-10,
+            max_u1_condition: 1e14,
+            balance: true,
+            refine: true,
+            max_newton_steps: 10,
+            estimate_error: true,
+        }
+    }
+}
+
+impl CareOptions {
+    fn validate(&self) -> Result<(), LqrError> {
+        let bad = |name: &str, v: f64, what: &str| {
+            Err(LqrError::InvalidOption(format!(
+                "{name} must be {what}, got {v:e}"
+            )))
+        };
+        if !(self.axis_tolerance.is_finite() && self.axis_tolerance >= 0.0) {
+            return bad("axis_tolerance", self.axis_tolerance, "finite and >= 0");
+        }
+        if !(self.residual_tolerance.is_finite() && self.residual_tolerance > 0.0) {
+            return bad(
+                "residual_tolerance",
+                self.residual_tolerance,
+                "finite and > 0",
+            );
+        }
+        if !(self.symmetry_tolerance.is_finite() && self.symmetry_tolerance >= 0.0) {
+            return bad(
+                "symmetry_tolerance",
+                self.symmetry_tolerance,
+                "finite and >= 0",
+            );
+        }
+        if !(self.max_u1_condition >= 1.0) {
+            return bad("max_u1_condition", self.max_u1_condition, ">= 1");
+        }
+        Ok(())
+    }
+}
+
+/// Where the solution before refinement came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InitialSolution {
+    /// P = U₂U₁⁻¹ from the stable eigenvectors of the Hamiltonian (the normal route).
+    HamiltonianEigenvectors,
+    /// P from the matrix sign function of the Hamiltonian (fallback when U₁ was singular
+    /// or the eigenvector solution failed its checks).
+    MatrixSign,
+    /// P was supplied by the caller ([`check_care_solution`]).
+    Supplied,
+}
+
+/// What the solver did and how good the answer is.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct CareDiagnostics {
+    /// Source of the solution before refinement.
+    pub initial_solution: InitialSolution,
+    /// Newton–Kleinman steps accepted (the residual fell).
+    pub newton_steps: usize,
+    /// Newton steps tried and rejected (the residual did not fall, or the Lyapunov
+    /// solve failed); refinement stops at the first one.
+    pub newton_steps_rejected: usize,
+    /// Relative residual ‖Res‖_F / max(1, ‖P‖_F) before refinement.
+    pub initial_residual: f64,
+    /// ‖Res‖_F / (‖Q‖_F + 2‖A‖_F‖P‖_F + ‖BᵀP‖_F‖K‖_F) of the returned P: the residual relative
+    /// to the size of its terms (a backward error), compared with
+    /// [`CareOptions::residual_tolerance`].
+    pub normalized_residual: f64,
+    /// 1-norm condition estimate ‖U₁‖₁‖U₁⁻¹‖₁ of U₁ in an orthonormal basis [U₁; U₂]
+    /// of the stable subspace of the balanced Hamiltonian (`None` if not computed).
+    pub u1_condition: Option<f64>,
+    /// Crude condition estimate (ratio of extreme |R_ii| of its QR factor) of the
+    /// column-normalised stable eigenvector matrix: large for (nearly) defective
+    /// eigenvalues.
+    pub eigenvector_condition: Option<f64>,
+    /// min |Re λ(H)| / ‖H‖_F over the eigenvalues of the balanced Hamiltonian, compared
+    /// with [`CareOptions::axis_tolerance`].
+    pub axis_distance: Option<f64>,
+    /// ‖H‖_F of the balanced Hamiltonian.
+    pub hamiltonian_norm: Option<f64>,
+    /// max dᵢ / min dᵢ of the symplectic diagonal scaling (1 without balancing).
+    pub balancing_spread: f64,
+    /// The Q/G scaling factor ρ (1 without balancing).
+    pub qg_scaling: f64,
+    /// −max Re λ(A − BK): distance of the closed loop to instability.
+    pub stability_margin: f64,
+    /// Estimate of ‖P − P_exact‖_F / ‖P‖_F: ‖Ω⁻¹(I)‖_F·(‖Res‖_F + ε_mach·(‖Q‖_F +
+    /// 2‖A‖_F‖P‖_F + ‖BᵀP‖_F‖K‖_F)) / ‖P‖_F with Ω(X) = (A−BK)ᵀX + X(A−BK), evaluated in the
+    /// balanced coordinates (so it is closer to an elementwise relative error for badly
+    /// scaled data). Infinite if not computed or the Lyapunov solve failed. Large values
+    /// flag ill-conditioned problems (nearly unstabilisable, eigenvalues near the axis).
+    pub forward_error_estimate: f64,
+}
+
+/// The stabilising solution of the CARE and everything derived from it.
+#[derive(Clone, Debug)]
+#[non_exhaustive]
+pub struct CareSolution {
+    /// The stabilising solution P = Pᵀ ⪰ 0 (n×n).
+    pub p: Mat<f64>,
+    /// The gain K = R⁻¹BᵀP (m×n): the optimal input is U = −KX, i.e. F = −K in the
+    /// paper's notation U = FX.
+    pub k: Mat<f64>,
+    /// ‖AᵀP + PA + Q − PBR⁻¹BᵀP‖_F / max(1, ‖P‖_F).
+    pub residual: f64,
+    /// Eigenvalues of A − BK as `[re, im]`, sorted by real part, then imaginary part
+    /// (ascending, total order).
+    pub closed_loop_eigenvalues: Vec<[f64; 2]>,
+    /// How the solution was obtained and how good it is.
+    pub diagnostics: CareDiagnostics,
+}
+
+/// Solves the CARE AᵀP + PA + Q − PBR⁻¹BᵀP = 0 for its stabilising solution with
+/// the default [`CareOptions`].
+///
+/// `a` is n×n, `b` n×m, `q` n×n symmetric positive semidefinite, `r` m×m symmetric
+/// positive definite. See [`solve_care_with`] for the method and the errors.
+///
+/// ```
+/// use faer::mat;
+/// use vinsect_lqr::solve_care;
+/// // Double integrator, Q = I, R = 1: K = [1, √3].
+/// let a = mat![[0.0, 1.0], [0.0, 0.0]];
+/// let b = mat![[0.0], [1.0]];
+/// let q = mat![[1.0, 0.0], [0.0, 1.0]];
+/// let r = mat![[1.0]];
+/// let sol = solve_care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap();
+/// assert!((sol.k[(0, 0)] - 1.0).abs() < 1e-13);
+/// assert!((sol.k[(0, 1)] - 3f64.sqrt()).abs() < 1e-13);
+/// ```
+pub fn solve_care(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+) -> Result<CareSolution, LqrError> {
+    solve_care_with(a, b, q, r, &CareOptions::default())
+}
+
+/// [`solve_care`] with explicit options.
+///
+/// Errors: [`LqrError::NotSquare`], [`LqrError::DimensionMismatch`],
+/// [`LqrError::NonFinite`], [`LqrError::NotSymmetric`],
+/// [`LqrError::RNotPositiveDefinite`], [`LqrError::QNotPositiveSemidefinite`],
+/// [`LqrError::EigenvalueOnImaginaryAxis`] (no stabilising solution),
+/// [`LqrError::SingularU1`], [`LqrError::ResidualCheckFailed`],
+/// [`LqrError::UnstableClosedLoop`], [`LqrError::NumericalFailure`],
+/// [`LqrError::InvalidOption`].
+pub fn solve_care_with(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    opts: &CareOptions,
+) -> Result<CareSolution, LqrError> {
+    opts.validate()?;
+    let prob = Problem::new(a, b, q, r, opts)?;
+    let n = prob.n;
+    let scaled = Scaled::new(&prob, opts.balance);
+    let h = scaled.hamiltonian();
+    let hnorm = h.norm_l2();
+    let eig = hamiltonian_eigen(&h, n, hnorm, opts)?;
+
+    let base = CareDiagnostics {
+        initial_solution: InitialSolution::HamiltonianEigenvectors,
+        newton_steps: 0,
+        newton_steps_rejected: 0,
+        initial_residual: f64::INFINITY,
+        normalized_residual: f64::INFINITY,
+        u1_condition: Some(eig.u1_condition),
+        eigenvector_condition: Some(eig.basis_condition),
+        axis_distance: Some(eig.axis_distance),
+        hamiltonian_norm: Some(hnorm),
+        balancing_spread: scaled.spread(),
+        qg_scaling: scaled.rho,
+        stability_margin: f64::NEG_INFINITY,
+        forward_error_estimate: f64::INFINITY,
+    };
+
+    let attempt = |p0: Mat<f64>, source: InitialSolution| {
+        let mut diag = base.clone();
+        diag.initial_solution = source;
+        let mut state = State::new(&scaled, &prob, p0);
+        diag.initial_residual = state.relative_residual();
+        if opts.refine {
+            let (refined, accepted, rejected) =
+                refine(&scaled, &prob, state, opts.max_newton_steps);
+            state = refined;
+            diag.newton_steps = accepted;
+            diag.newton_steps_rejected = rejected;
+        }
+        let State {
+            ps, ev_s, p, ev_o, ..
+        } = state;
+        let estimate = |f: &Mat<f64>| {
+            // In balanced coordinates (F̃ = D⁻¹FD), where the relative error is closer to
+            // an elementwise one.
+            let d = &scaled.d;
+            let ft = Mat::from_fn(f.nrows(), f.ncols(), |i, j| f[(i, j)] * d[j] / d[i]);
+            forward_error_estimate(&ft, ev_s.res_norm, ev_s.scale, ps.norm_l2())
+        };
+        assess(&prob, p, ev_o, diag, opts, &estimate)
+    };
+
+    let first = eig
+        .p
+        .map(|p0| attempt(p0, InitialSolution::HamiltonianEigenvectors));
+    if let Some(Ok(sol)) = first {
+        return Ok(sol);
+    }
+    // Fallback: the stable subspace from the matrix sign function.
+    let second = sign_candidate(&h, n).map(|p0| attempt(p0, InitialSolution::MatrixSign));
+    match (first, second) {
+        (_, Some(Ok(sol))) => Ok(sol),
+        (Some(Err(e)), _) => Err(e),
+        (None, _) => Err(LqrError::SingularU1 {
+            condition: eig.u1_condition,
+            limit: opts.max_u1_condition,
+        }),
+        (Some(Ok(_)), _) => unreachable!("returned above"),
+    }
+}
+
+/// Checks a candidate solution `p` of the CARE given by (A, B, Q, R) and returns it with
+/// its gain, residual, closed-loop eigenvalues and diagnostics, exactly as
+/// [`solve_care_with`] would (without refinement).
+///
+/// Useful to verify a P from elsewhere. Errors as for [`solve_care_with`], plus `p` not
+/// n×n, not finite or not symmetric; [`LqrError::ResidualCheckFailed`] if `p` does not
+/// solve the equation, [`LqrError::UnstableClosedLoop`] if it solves it but is not the
+/// stabilising solution.
+pub fn check_care_solution(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    p: MatRef<'_, f64>,
+    opts: &CareOptions,
+) -> Result<CareSolution, LqrError> {
+    opts.validate()?;
+    let prob = Problem::new(a, b, q, r, opts)?;
+    if p.nrows() != prob.n || p.ncols() != prob.n {
+        return Err(LqrError::DimensionMismatch(format!(
+            "P is {}×{} but A is {n}×{n}",
+            p.nrows(),
+            p.ncols(),
+            n = prob.n
+        )));
+    }
+    check_finite("P", p)?;
+    check_symmetric("P", p, opts.symmetry_tolerance)?;
+    let p = symmetric_part(p);
+    let diag = CareDiagnostics {
+        initial_solution: InitialSolution::Supplied,
+        newton_steps: 0,
+        newton_steps_rejected: 0,
+        initial_residual: f64::INFINITY,
+        normalized_residual: f64::INFINITY,
+        u1_condition: None,
+        eigenvector_condition: None,
+        axis_distance: None,
+        hamiltonian_norm: None,
+        balancing_spread: 1.0,
+        qg_scaling: 1.0,
+        stability_margin: f64::NEG_INFINITY,
+        forward_error_estimate: f64::INFINITY,
+    };
+    let ev = prob.riccati().eval(&p);
+    let (res_norm, scale, p_norm) = (ev.res_norm, ev.scale, p.norm_l2());
+    let estimate = |f: &Mat<f64>| forward_error_estimate(f, res_norm, scale, p_norm);
+    assess(&prob, p, ev, diag, opts, &estimate)
+}
+
+// ---------------------------------------------------------------------------------------
+// Validation
+
+/// `Err(NonFinite)` at the first non-finite entry of `m`.
+pub(crate) fn check_finite(name: &'static str, m: MatRef<'_, f64>) -> Result<(), LqrError> {
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            let value = m[(i, j)];
+            if !value.is_finite() {
+                return Err(LqrError::NonFinite {
+                    matrix: name,
+                    row: i,
+                    col: j,
+                    value,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+fn check_symmetric(name: &'static str, m: MatRef<'_, f64>, tol: f64) -> Result<(), LqrError> {
+    let asym = asymmetry(m);
+    if asym > tol {
+        return Err(LqrError::NotSymmetric {
+            matrix: name,
+            asymmetry: asym,
+            tolerance: tol,
+        });
+    }
+    Ok(())
+}
+
+fn extreme_eigenvalues(m: &Mat<f64>, name: &str) -> Result<(f64, f64), LqrError> {
+    let ev = m.self_adjoint_eigenvalues(Side::Lower).map_err(|_| {
+        LqrError::NumericalFailure(format!("the eigenvalues of {name} did not converge"))
+    })?;
+    let min = ev.iter().copied().fold(f64::INFINITY, f64::min);
+    let max = ev.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    Ok((min, max))
+}
+
+/// Validated data in original coordinates.
+struct Problem {
+    n: usize,
+    a: Mat<f64>,
+    b: Mat<f64>,
+    q: Mat<f64>,
+    g: Mat<f64>,
+    /// Cholesky factor of R (`None` when m = 0).
+    llt: Option<Llt<f64>>,
+    a_norm: f64,
+    q_norm: f64,
+}
+
+impl Problem {
+    fn new(
+        a: MatRef<'_, f64>,
+        b: MatRef<'_, f64>,
+        q: MatRef<'_, f64>,
+        r: MatRef<'_, f64>,
+        opts: &CareOptions,
+    ) -> Result<Self, LqrError> {
+        let n = a.nrows();
+        for (name, mat) in [("A", a), ("Q", q), ("R", r)] {
+            if mat.nrows() != mat.ncols() {
+                return Err(LqrError::NotSquare {
+                    matrix: name,
+                    rows: mat.nrows(),
+                    cols: mat.ncols(),
+                });
+            }
+        }
+        if n == 0 {
+            return Err(LqrError::DimensionMismatch(
+                "A is 0×0: the system needs at least one state".into(),
+            ));
+        }
+        if b.nrows() != n {
+            return Err(LqrError::DimensionMismatch(format!(
+                "A and B have different row counts: {n} vs {}",
+                b.nrows()
+            )));
+        }
+        if q.nrows() != n {
+            return Err(LqrError::DimensionMismatch(format!(
+                "Q is {0}×{0} but A is {n}×{n}",
+                q.nrows()
+            )));
+        }
+        let m = b.ncols();
+        if r.nrows() != m {
+            return Err(LqrError::DimensionMismatch(format!(
+                "R is {0}×{0} but B has {m} columns",
+                r.nrows()
+            )));
+        }
+        for (name, mat) in [("A", a), ("B", b), ("Q", q), ("R", r)] {
+            check_finite(name, mat)?;
+        }
+        check_symmetric("Q", q, opts.symmetry_tolerance)?;
+        check_symmetric("R", r, opts.symmetry_tolerance)?;
+        let qs = symmetric_part(q);
+        let rs = symmetric_part(r);
+
+        let (g, llt) = if m == 0 {
+            (Mat::<f64>::zeros(n, n), None)
+        } else {
+            // Decide definiteness on the Jacobi-scaled R (unit diagonal), which is
+            // invariant under a scaling of the inputs; report R's own eigenvalues.
+            let not_pd = || match extreme_eigenvalues(&rs, "R") {
+                Ok((min_eigenvalue, max_eigenvalue)) => LqrError::RNotPositiveDefinite {
+                    min_eigenvalue,
+                    max_eigenvalue,
+                },
+                Err(e) => e,
+            };
+            if !(0..m).all(|i| rs[(i, i)] > 0.0) {
+                return Err(not_pd());
+            }
+            let s: Vec<f64> = (0..m).map(|i| rs[(i, i)].sqrt()).collect();
+            let rj = Mat::from_fn(m, m, |i, j| rs[(i, j)] / (s[i] * s[j]));
+            let (jmin, jmax) = extreme_eigenvalues(&rj, "R")?;
+            if !(jmin > m as f64 * EPS * jmax) {
+                return Err(not_pd());
+            }
+            let llt = rs.llt(Side::Lower).map_err(|_| not_pd())?;
+            let rinv_bt = llt.solve(b.transpose());
+            let mut g = b * &rinv_bt;
+            symmetrize(&mut g);
+            if !all_finite(g.as_ref()) {
+                return Err(LqrError::NumericalFailure(format!(
+                    "G = B R^-1 B^T is not finite (overflow): largest |B| entry {:e}, smallest diagonal entry of R {:e}",
+                    b.norm_max(),
+                    (0..m).map(|i| rs[(i, i)]).fold(f64::INFINITY, f64::min)
+                )));
+            }
+            (g, Some(llt))
+        };
+        let (qmin, qmax) = extreme_eigenvalues(&qs, "Q")?;
+        let qbig = qmin.abs().max(qmax.abs());
+        if qmin < -100.0 * n as f64 * EPS * qbig {
+            return Err(LqrError::QNotPositiveSemidefinite {
+                min_eigenvalue: qmin,
+                max_eigenvalue: qmax,
+            });
+        }
+        Ok(Self {
+            n,
+            a_norm: a.norm_l2(),
+            q_norm: qs.norm_l2(),
+            a: a.to_owned(),
+            b: b.to_owned(),
+            q: qs,
+            g,
+            llt,
+        })
+    }
+
+    fn riccati(&self) -> Riccati<'_> {
+        Riccati {
+            a: self.a.as_ref(),
+            b: self.b.as_ref(),
+            q: self.q.as_ref(),
+            llt: self.llt.as_ref(),
+            rho: 1.0,
+        }
+    }
+}
+
+/// A CARE in some coordinates, with G = ρBR⁻¹Bᵀ used only in factored form: the
+/// residual and the closed loop are computed from B and the Cholesky factor of R, never
+/// from G, so a nearly uncontrollable direction (a tiny singular value of B, squared in
+/// G) keeps its digits.
+struct Riccati<'a> {
+    a: MatRef<'a, f64>,
+    b: MatRef<'a, f64>,
+    q: MatRef<'a, f64>,
+    /// Cholesky factor of R (`None` when m = 0).
+    llt: Option<&'a Llt<f64>>,
+    rho: f64,
+}
+
+/// The residual at some P.
+struct Eval {
+    /// Res = AᵀP + PA + Q − PGP (symmetrised).
+    res: Mat<f64>,
+    res_norm: f64,
+    /// ‖Q‖_F + 2‖A‖_F‖P‖_F + ‖BᵀP‖_F‖K‖_F: the size of the terms as they are
+    /// computed; rounding errors in Res are about ε_mach times this.
+    scale: f64,
+    /// K = ρR⁻¹BᵀP, so that GP = BK.
+    k: Mat<f64>,
+    /// BᵀP.
+    v: Mat<f64>,
+}
+
+impl Riccati<'_> {
+    fn eval(&self, p: &Mat<f64>) -> Eval {
+        let n = self.a.nrows();
+        let v = self.b.transpose() * p;
+        let k = match self.llt {
+            Some(llt) => {
+                let mut k = llt.solve(&v);
+                k *= faer::Scale(self.rho);
+                k
+            }
+            None => Mat::<f64>::zeros(0, n),
+        };
+        let pgp = v.transpose() * &k;
+        let pa = p * self.a;
+        let mut res = Mat::from_fn(n, n, |i, j| {
+            (pa[(i, j)] + pa[(j, i)]) + (self.q[(i, j)] - pgp[(i, j)])
+        });
+        symmetrize(&mut res);
+        let scale =
+            self.q.norm_l2() + 2.0 * self.a.norm_l2() * p.norm_l2() + v.norm_l2() * k.norm_l2();
+        let res_norm = res.norm_l2();
+        Eval {
+            res,
+            res_norm: if res_norm.is_finite() {
+                res_norm
+            } else {
+                f64::INFINITY
+            },
+            scale,
+            k,
+            v,
+        }
+    }
+
+    /// A − BK = A − GP.
+    fn closed_loop(&self, k: &Mat<f64>) -> Mat<f64> {
+        self.a - self.b * k
+    }
+}
+
+/// ‖Res‖_F / scale, 0 for a zero residual.
+fn normalized(res_norm: f64, scale: f64) -> f64 {
+    if res_norm == 0.0 {
+        0.0
+    } else {
+        res_norm / scale.max(f64::MIN_POSITIVE)
+    }
+}
+
+/// ‖Ω⁻¹(I)‖_F·(‖Res‖_F + ε·scale)/‖P‖_F with Ω(X) = FᵀX + XF, F = A − GP: a first-order
+/// estimate of the relative error of P (all quantities in one set of coordinates).
+fn forward_error_estimate(f: &Mat<f64>, res_norm: f64, scale: f64, p_norm: f64) -> f64 {
+    if p_norm == 0.0 {
+        return 0.0;
+    }
+    let n = f.nrows();
+    let identity = Mat::<f64>::identity(n, n);
+    match lyapunov(f.as_ref(), identity.as_ref()) {
+        Some(x) => {
+            let est = x.norm_l2() * (res_norm + EPS * scale) / p_norm;
+            if est.is_finite() { est } else { f64::INFINITY }
+        }
+        None => f64::INFINITY,
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Balancing
+
+/// The balanced problem (D⁻¹AD, ρD⁻¹GD⁻¹, DQD/ρ) with solution P̃ = DPD/ρ; its B is
+/// D⁻¹B (and its R is R/ρ, kept as ρ and the factor of R).
+struct Scaled {
+    a: Mat<f64>,
+    b: Mat<f64>,
+    g: Mat<f64>,
+    q: Mat<f64>,
+    d: Vec<f64>,
+    rho: f64,
+}
+
+impl Scaled {
+    fn new(prob: &Problem, balance: bool) -> Self {
+        let n = prob.n;
+        let mut a = prob.a.clone();
+        let mut g = prob.g.clone();
+        let mut q = prob.q.clone();
+        let mut d = vec![1.0; n];
+        let mut rho = 1.0;
+        if balance {
+            symplectic_balance(&mut a, &mut g, &mut q, &mut d);
+            let (qn, gn) = (q.norm_l2(), g.norm_l2());
+            if qn > 0.0 && gn > 0.0 {
+                rho = (0.5 * (qn / gn).log2()).round().clamp(-500.0, 500.0).exp2();
+                for j in 0..n {
+                    for i in 0..n {
+                        q[(i, j)] /= rho;
+                        g[(i, j)] *= rho;
+                    }
+                }
+            }
+        }
+        let b = Mat::from_fn(n, prob.b.ncols(), |i, j| prob.b[(i, j)] / d[i]);
+        Self { a, b, g, q, d, rho }
+    }
+
+    fn riccati<'s>(&'s self, prob: &'s Problem) -> Riccati<'s> {
+        Riccati {
+            a: self.a.as_ref(),
+            b: self.b.as_ref(),
+            q: self.q.as_ref(),
+            llt: prob.llt.as_ref(),
+            rho: self.rho,
+        }
+    }
+
+    fn spread(&self) -> f64 {
+        let max = self.d.iter().copied().fold(0.0, f64::max);
+        let min = self.d.iter().copied().fold(f64::INFINITY, f64::min);
+        max / min
+    }
+
+    /// H = [[A, −G], [−Q, −Aᵀ]] of the balanced problem.
+    fn hamiltonian(&self) -> Mat<f64> {
+        let n = self.a.nrows();
+        Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+            (true, true) => self.a[(i, j)],
+            (true, false) => -self.g[(i, j - n)],
+            (false, true) => -self.q[(i - n, j)],
+            (false, false) => -self.a[(j - n, i - n)],
+        })
+    }
+
+    /// The residual in original coordinates from the balanced one, without new products:
+    /// Res = ρD⁻¹R̃esD⁻¹, K = K̃D⁻¹, BᵀP = ρB̃ᵀP̃D⁻¹. Since D and ρ are powers of two,
+    /// every product computed in balanced coordinates is the exactly scaled product of
+    /// the original ones, so this equals `prob.riccati().eval(p)` (barring under- or
+    /// overflow).
+    fn unscale_eval(&self, ev: &Eval, prob: &Problem, p: &Mat<f64>) -> Eval {
+        let d = &self.d;
+        let rho = self.rho;
+        let res = Mat::from_fn(ev.res.nrows(), ev.res.ncols(), |i, j| {
+            rho * (ev.res[(i, j)] / d[i]) / d[j]
+        });
+        let k = Mat::from_fn(ev.k.nrows(), ev.k.ncols(), |l, j| ev.k[(l, j)] / d[j]);
+        let v = Mat::from_fn(ev.v.nrows(), ev.v.ncols(), |l, j| rho * ev.v[(l, j)] / d[j]);
+        let scale = prob.q_norm + 2.0 * prob.a_norm * p.norm_l2() + v.norm_l2() * k.norm_l2();
+        let res_norm = res.norm_l2();
+        Eval {
+            res,
+            res_norm: if res_norm.is_finite() {
+                res_norm
+            } else {
+                f64::INFINITY
+            },
+            scale,
+            k,
+            v,
+        }
+    }
+
+    /// P = ρD⁻¹P̃D⁻¹ (exact: powers of two).
+    fn unscale(&self, ps: &Mat<f64>) -> Mat<f64> {
+        let n = ps.nrows();
+        Mat::from_fn(n, n, |i, j| self.rho * (ps[(i, j)] / self.d[i]) / self.d[j])
+    }
+}
+
+/// Symplectic balancing (in the spirit of Benner 2000): find D = diag(dᵢ), powers of two,
+/// such that in diag(D, D⁻¹)⁻¹ H diag(D, D⁻¹) row i and column i have comparable
+/// off-diagonal 1-norms. Row i of H holds row i of A and of G, column i holds column i
+/// of A and of Q; rows/columns n+i mirror them, so one factor per i keeps the
+/// Hamiltonian structure.
+fn symplectic_balance(a: &mut Mat<f64>, g: &mut Mat<f64>, q: &mut Mat<f64>, d: &mut [f64]) {
+    let n = a.nrows();
+    for _sweep in 0..40 {
+        let mut changed = false;
+        for i in 0..n {
+            let (mut c_lin, mut r_lin) = (0.0, 0.0);
+            for j in 0..n {
+                if j != i {
+                    c_lin += a[(j, i)].abs() + q[(j, i)].abs();
+                    r_lin += a[(i, j)].abs() + g[(i, j)].abs();
+                }
+            }
+            let (c_sq, r_sq) = (q[(i, i)].abs(), g[(i, i)].abs());
+            // Column weight grows with f (f for off-diagonals, f² for Q_ii), row weight
+            // shrinks (1/f, 1/f² for G_ii).
+            let col = |f: f64| f * c_lin + f * f * c_sq;
+            let row = |f: f64| r_lin / f + r_sq / (f * f);
+            if col(1.0) == 0.0 || row(1.0) == 0.0 {
+                continue;
+            }
+            // f = 2^e, with |log2 dᵢ| kept below 400.
+            let log_d = d[i].log2();
+            let mut e = 0i32;
+            while col(f64::from(e + 1).exp2()) < row(f64::from(e + 1).exp2())
+                && log_d + f64::from(e) < 400.0
+            {
+                e += 1;
+            }
+            while col(f64::from(e - 1).exp2()) > row(f64::from(e - 1).exp2())
+                && log_d + f64::from(e) > -400.0
+            {
+                e -= 1;
+            }
+            let f = f64::from(e).exp2();
+            // Accept only a clear improvement (as LAPACK's gebal).
+            if e == 0 || col(f) + row(f) >= 0.95 * (col(1.0) + row(1.0)) {
+                continue;
+            }
+            changed = true;
+            d[i] *= f;
+            for j in 0..n {
+                a[(j, i)] *= f;
+                a[(i, j)] /= f;
+                q[(j, i)] *= f;
+                q[(i, j)] *= f;
+                g[(j, i)] /= f;
+                g[(i, j)] /= f;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Stable subspace
+
+struct EigenCandidate {
+    /// P̃ = U₂U₁⁻¹ (balanced coordinates), `None` if U₁ is singular.
+    p: Option<Mat<f64>>,
+    u1_condition: f64,
+    basis_condition: f64,
+    axis_distance: f64,
+}
+
+fn hamiltonian_eigen(
+    h: &Mat<f64>,
+    n: usize,
+    hnorm: f64,
+    opts: &CareOptions,
+) -> Result<EigenCandidate, LqrError> {
+    let dim = 2 * n;
+    let mut s_re = Diag::<f64>::zeros(dim);
+    let mut s_im = Diag::<f64>::zeros(dim);
+    let mut u = Mat::<f64>::zeros(dim, dim);
+    let par = Par::Seq;
+    let mut mem = MemBuffer::new(evd::evd_scratch::<f64>(
+        dim,
+        ComputeEigenvectors::No,
+        ComputeEigenvectors::Yes,
+        par,
+        Default::default(),
+    ));
+    evd::evd_real(
+        h.as_ref(),
+        s_re.as_mut(),
+        s_im.as_mut(),
+        None,
+        Some(u.as_mut()),
+        par,
+        MemStack::new(&mut mem),
+        Default::default(),
+    )
+    .map_err(|_| {
+        LqrError::NumericalFailure(
+            "the eigenvalue iteration did not converge on the Hamiltonian".into(),
+        )
+    })?;
+    let s_re = s_re.column_vector();
+    let s_im = s_im.column_vector();
+
+    // Imaginary-axis test.
+    let threshold = opts.axis_tolerance * hnorm;
+    let mut closest = 0;
+    for j in 0..dim {
+        if s_re[j].abs() < s_re[closest].abs() {
+            closest = j;
+        }
+    }
+    let axis_distance = if hnorm > 0.0 {
+        s_re[closest].abs() / hnorm
+    } else {
+        0.0
+    };
+    if !(s_re[closest].abs() > threshold) {
+        return Err(LqrError::EigenvalueOnImaginaryAxis {
+            re: s_re[closest],
+            im: s_im[closest],
+            threshold,
+        });
+    }
+
+    // Real basis of the stable eigenvectors: real eigenvectors, and the real and
+    // imaginary parts (columns j, j+1 of faer's packed output) of complex pairs.
+    let mut cols = Vec::with_capacity(n);
+    let mut j = 0;
+    while j < dim {
+        let pair = s_im[j] != 0.0 && j + 1 < dim;
+        if s_re[j] < 0.0 {
+            cols.push(j);
+            if pair {
+                cols.push(j + 1);
+            }
+        }
+        j += if pair { 2 } else { 1 };
+    }
+    if cols.len() != n {
+        return Err(LqrError::NumericalFailure(format!(
+            "the Hamiltonian has {} eigenvalues with negative real part, expected {n} (its eigenvalues are too sensitive to rounding)",
+            cols.len()
+        )));
+    }
+    let mut v = Mat::from_fn(dim, n, |i, k| u[(i, cols[k])]);
+    for k in 0..n {
+        let nrm = v.col(k).norm_l2();
+        if nrm > 0.0 {
+            for i in 0..dim {
+                v[(i, k)] /= nrm;
+            }
+        }
+    }
+    let qr = v.qr();
+    let rdiag: Vec<f64> = (0..n).map(|k| qr.thin_R()[(k, k)].abs()).collect();
+    let rmax = rdiag.iter().copied().fold(0.0, f64::max);
+    let rmin = rdiag.iter().copied().fold(f64::INFINITY, f64::min);
+    let basis_condition = if rmin > 0.0 {
+        rmax / rmin
+    } else {
+        f64::INFINITY
+    };
+    let basis = qr.compute_thin_Q();
+    let u1 = basis.subrows(0, n);
+    let u2 = basis.subrows(n, n);
+    let u1_inv = u1.partial_piv_lu().inverse();
+    let u1_condition = if all_finite(u1_inv.as_ref()) {
+        norm_1(u1) * norm_1(u1_inv.as_ref())
+    } else {
+        f64::INFINITY
+    };
+    let p = if u1_condition <= opts.max_u1_condition {
+        let mut p = u2 * &u1_inv;
+        symmetrize(&mut p);
+        all_finite(p.as_ref()).then_some(p)
+    } else {
+        None
+    };
+    Ok(EigenCandidate {
+        p,
+        u1_condition,
+        basis_condition,
+        axis_distance,
+    })
+}
+
+/// P̃ from the sign function W = sign(H): least-squares solution of
+/// [W₁₂; W₂₂ + I] P = −[W₁₁ + I; W₂₁].
+fn sign_candidate(h: &Mat<f64>, n: usize) -> Option<Mat<f64>> {
+    let w = matrix_sign(h)?;
+    let delta = |i: usize, j: usize| if i == j { 1.0 } else { 0.0 };
+    let lhs = Mat::from_fn(2 * n, n, |i, j| w[(i, n + j)] + delta(i, n + j));
+    let rhs = Mat::from_fn(2 * n, n, |i, j| -(w[(i, j)] + delta(i, j)));
+    let mut p = lhs.col_piv_qr().solve_lstsq(&rhs);
+    symmetrize(&mut p);
+    all_finite(p.as_ref()).then_some(p)
+}
+
+// ---------------------------------------------------------------------------------------
+// Newton–Kleinman refinement
+
+/// A candidate P in both coordinate systems, with its residuals and merit.
+struct State {
+    /// P̃ (balanced coordinates).
+    ps: Mat<f64>,
+    ev_s: Eval,
+    /// P (original coordinates).
+    p: Mat<f64>,
+    ev_o: Eval,
+    /// max of the normalised residuals in both coordinates (NaN mapped to ∞).
+    merit: f64,
+}
+
+impl State {
+    fn new(s: &Scaled, prob: &Problem, ps: Mat<f64>) -> Self {
+        let ev_s = s.riccati(prob).eval(&ps);
+        let p = s.unscale(&ps);
+        let ev_o = s.unscale_eval(&ev_s, prob, &p);
+        let m = normalized(ev_s.res_norm, ev_s.scale).max(normalized(ev_o.res_norm, ev_o.scale));
+        Self {
+            ps,
+            ev_s,
+            p,
+            ev_o,
+            merit: if m.is_nan() { f64::INFINITY } else { m },
+        }
+    }
+
+    /// ‖Res‖_F / max(1, ‖P‖_F) in original coordinates.
+    fn relative_residual(&self) -> f64 {
+        let v = self.ev_o.res_norm / self.p.norm_l2().max(1.0);
+        if v.is_finite() { v } else { f64::INFINITY }
+    }
+}
+
+/// Newton–Kleinman on the balanced problem: solve FᵀΔ + ΔF = −Res(P) with F = A − GP,
+/// P ← P + tΔ (t = 1, or the Benner–Byers exact line search if the full step does not
+/// help). The merit of a P is the larger of its normalised residuals in the balanced and
+/// in the original coordinates (the latter is what is reported, the former weighs all
+/// entries of a badly scaled problem fairly); a step is accepted only if the merit falls.
+/// Stops at the rounding level (merit ≤ ε_mach), at the first rejected step, or after
+/// `max_steps`. Returns the final state and the numbers of accepted and rejected steps.
+fn refine(s: &Scaled, prob: &Problem, start: State, max_steps: usize) -> (State, usize, usize) {
+    let r = s.riccati(prob);
+    let mut cur = start;
+    let (mut accepted, mut rejected) = (0, 0);
+    for _ in 0..max_steps {
+        // Rounding level: further steps cannot lower the residual meaningfully.
+        if !(cur.merit > EPS) {
+            break;
+        }
+        let f = r.closed_loop(&cur.ev_s.k);
+        let Some(dp) = lyapunov(f.as_ref(), cur.ev_s.res.as_ref()) else {
+            rejected += 1;
+            break;
+        };
+        let try_step = |t: f64| {
+            let p = &cur.ps;
+            let mut cand = Mat::from_fn(p.nrows(), p.ncols(), |i, j| p[(i, j)] + t * dp[(i, j)]);
+            symmetrize(&mut cand);
+            State::new(s, prob, cand)
+        };
+        let mut cand = try_step(1.0);
+        if !(cand.merit < cur.merit) {
+            // Exact line search: Res(P + tΔ) ≈ (1 − t)Res(P) − t²ΔGΔ.
+            let dk = r.eval(&dp).k;
+            let v = (r.b.transpose() * &dp).transpose() * &dk;
+            let t = line_search(&cur.ev_s.res, &v);
+            if (t - 1.0).abs() > 1e-3 && t > 0.0 {
+                cand = try_step(t);
+            }
+        }
+        if cand.merit < cur.merit {
+            cur = cand;
+            accepted += 1;
+        } else {
+            rejected += 1;
+            break;
+        }
+    }
+    (cur, accepted, rejected)
+}
+
+/// argmin over t ∈ (0, 2] of ‖(1 − t)R − t²V‖_F² (a quartic), by a grid search.
+fn line_search(r: &Mat<f64>, v: &Mat<f64>) -> f64 {
+    let alpha = r.squared_norm_l2();
+    let beta = v.squared_norm_l2();
+    let mut gamma = 0.0;
+    for j in 0..r.ncols() {
+        for i in 0..r.nrows() {
+            gamma += r[(i, j)] * v[(i, j)];
+        }
+    }
+    let f = |t: f64| {
+        let s = 1.0 - t;
+        alpha * s * s - 2.0 * gamma * s * t * t + beta * t.powi(4)
+    };
+    let mut best = (1.0, f(1.0));
+    for k in 1..=400 {
+        let t = k as f64 / 200.0;
+        let ft = f(t);
+        if ft < best.1 {
+            best = (t, ft);
+        }
+    }
+    best.0
+}
+
+// ---------------------------------------------------------------------------------------
+// Final checks
+
+/// Final checks of P (original coordinates, `ev` its residual): finite, normalised
+/// residual within tolerance, A − BK stable; then K, the closed-loop eigenvalues and
+/// (if asked) the forward error estimate computed by `estimate` from A − BK.
+fn assess(
+    prob: &Problem,
+    p: Mat<f64>,
+    ev: Eval,
+    mut diag: CareDiagnostics,
+    opts: &CareOptions,
+    estimate: &dyn Fn(&Mat<f64>) -> f64,
+) -> Result<CareSolution, LqrError> {
+    if !all_finite(p.as_ref()) {
+        return Err(LqrError::NumericalFailure(
+            "the computed P is not finite".into(),
+        ));
+    }
+    let residual = ev.res_norm / p.norm_l2().max(1.0);
+    let normalized = normalized(ev.res_norm, ev.scale);
+    if !(normalized <= opts.residual_tolerance) {
+        return Err(LqrError::ResidualCheckFailed {
+            normalized_residual: normalized,
+            residual,
+            tolerance: opts.residual_tolerance,
+        });
+    }
+    let k = ev.k;
+    let f = prob.riccati().closed_loop(&k);
+    if !all_finite(k.as_ref()) || !all_finite(f.as_ref()) {
+        return Err(LqrError::NumericalFailure(
+            "the gain K is not finite".into(),
+        ));
+    }
+    let lambda = f.eigenvalues().map_err(|_| {
+        LqrError::NumericalFailure("the eigenvalue iteration did not converge on A - BK".into())
+    })?;
+    let mut eigenvalues: Vec<[f64; 2]> = lambda.iter().map(|z| [z.re, z.im]).collect();
+    eigenvalues.sort_by(|x, y| x[0].total_cmp(&y[0]).then(x[1].total_cmp(&y[1])));
+    let rightmost = eigenvalues
+        .iter()
+        .copied()
+        .max_by(|x, y| x[0].total_cmp(&y[0]))
+        .unwrap_or([f64::NEG_INFINITY, 0.0]);
+    if !(rightmost[0] < 0.0) {
+        return Err(LqrError::UnstableClosedLoop {
+            re: rightmost[0],
+            im: rightmost[1],
+        });
+    }
+    diag.normalized_residual = normalized;
+    diag.stability_margin = -rightmost[0];
+    if opts.estimate_error {
+        diag.forward_error_estimate = estimate(&f);
+    }
+    Ok(CareSolution {
+        p,
+        k,
+        residual,
+        closed_loop_eigenvalues: eigenvalues,
+        diagnostics: diag,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The original-coordinate residual derived from the balanced one equals the one
+    /// computed directly (the scaling is by powers of two).
+    #[test]
+    fn unscaled_residual_matches_direct_evaluation() {
+        let n = 4;
+        let t = [1e-3, 1.0, 1e2, 1e5];
+        let a = Mat::from_fn(n, n, |i, j| ((i * 5 + j * 3) % 7) as f64 / 7.0 - 0.4);
+        let a = Mat::from_fn(n, n, |i, j| a[(i, j)] * t[j] / t[i]);
+        let b = Mat::from_fn(n, 2, |i, j| ((i + 2 * j) % 3) as f64 / t[i]);
+        let q = Mat::from_fn(n, n, |i, j| if i == j { t[i] * t[i] } else { 0.0 });
+        let r = Mat::<f64>::identity(2, 2);
+        let opts = CareOptions::default();
+        let prob = Problem::new(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref(), &opts).unwrap();
+        let scaled = Scaled::new(&prob, true);
+        assert!(scaled.spread() > 1.0);
+        let ps = Mat::from_fn(n, n, |i, j| 1.0 / (1.0 + i as f64 + j as f64));
+        let state = State::new(&scaled, &prob, ps);
+        let direct = prob.riccati().eval(&state.p);
+        assert!((state.ev_o.res_norm - direct.res_norm).abs() <= 1e-15 * direct.res_norm);
+        assert!((state.ev_o.scale - direct.scale).abs() <= 1e-15 * direct.scale);
+        assert!((&state.ev_o.k - &direct.k).norm_l2() <= 1e-15 * direct.k.norm_l2());
+    }
+}
