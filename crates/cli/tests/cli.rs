@@ -177,3 +177,23 @@ fn io_failures_exit_with_code_4_and_lose_nothing() {
     let leftovers: Vec<_> = std::fs::read_dir(dir.path().join("keep")).unwrap().flatten().filter(|e| e.file_name().to_string_lossy().contains(".tmp")).collect();
     assert!(leftovers.is_empty());
 }
+
+/// A diverging flight (a long explicit step with huge gains): exit code 3, the step and
+/// time in the message, the rows before it in clearly named partial outputs, and no
+/// complete outputs written.
+#[test]
+fn diverging_flight_writes_partial_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = "[sim]\ndt_s = 0.5\nduration_s = 100\nintegrator = \"semi-implicit-euler\"\n[control]\nq_diag = [1e8, 1.0, 1e8, 1.0]\n";
+    std::fs::write(dir.path().join("div.toml"), text).unwrap();
+    let o = vinsect(&["run", "div.toml", "--out", "d"], dir.path());
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(err.contains("diverged") && err.contains("step") && err.contains("t = "), "{err}");
+    let partial = std::fs::read_to_string(dir.path().join("d/trajectory.partial.csv")).unwrap();
+    assert_eq!(partial.lines().next().unwrap(), HEADER);
+    assert!(partial.lines().count() > 1);
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("d/summary.partial.json")).unwrap()).unwrap();
+    assert!(s["error"].as_str().unwrap().contains("diverged"));
+    assert!(!dir.path().join("d/trajectory.csv").exists() && !dir.path().join("d/summary.json").exists());
+}
