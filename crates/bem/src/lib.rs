@@ -33,9 +33,11 @@ use nalgebra::{Matrix2, Vector2};
 use vinsect_kinematics::{CycleTable, KinematicsError, TableRow, WingKinematics};
 
 mod coefficients;
+mod fast;
 mod planform;
 
 pub use coefficients::{Dickinson, ForceCoefficients};
+pub use fast::{FastBladeElement, Kernel};
 pub use planform::{Elliptic, Planform, Tabulated};
 
 /// Errors of the aerodynamics layer.

@@ -144,7 +144,6 @@ impl Planform for Tabulated {
 }
 
 #[cfg(test)]
-#[allow(clippy::float_cmp, reason = "exact zeros are the property under test")]
 mod tests {
     use super::*;
     use approx::assert_relative_eq;

@@ -1,5 +1,4 @@
 //! Tests of the blade-element model against the properties MODEL.md §3 implies.
-#![allow(clippy::float_cmp, reason = "exact values are the property under test")]
 
 use super::*;
 use approx::assert_relative_eq;

@@ -12,6 +12,7 @@ use clap::{Parser, Subcommand};
 mod commands;
 mod error;
 mod output;
+mod sweep;
 
 /// Simulator of the free flight of a virtual fruit fly: a 2-D point mass with flapping
 /// wings (quasi-steady blade-element aerodynamics) steered by an optimal regulator.
@@ -33,6 +34,8 @@ enum Command {
     Presets(commands::PresetsArgs),
     Config(commands::ConfigArgs),
     Plot(commands::PlotArgs),
+    Sweep(sweep::SweepArgs),
+    SweepMerge(sweep::SweepMergeArgs),
 }
 
 fn main() -> ExitCode {
@@ -45,6 +48,8 @@ fn main() -> ExitCode {
         Command::Presets(a) => commands::presets(&a),
         Command::Config(a) => commands::config(&a),
         Command::Plot(a) => commands::plot(&a),
+        Command::Sweep(a) => sweep::sweep(&a),
+        Command::SweepMerge(a) => sweep::sweep_merge(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

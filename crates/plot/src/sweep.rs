@@ -22,7 +22,8 @@ pub const KNOWN_METRICS: [&str; 10] = [
 ];
 
 /// Plot `sweep_dir/sweep.csv` with the swept parameters detected: all columns before
-/// the first [`KNOWN_METRICS`] column (or `status` / `error`). See
+/// the first [`KNOWN_METRICS`] column (or `status` / `error`), after a leading `index`
+/// column if there is one. See
 /// [`plot_sweep_with_params`].
 ///
 /// # Errors
@@ -71,18 +72,22 @@ pub fn plot_sweep_with_params(
         message,
     };
 
+    // A leading `index` column (the grid index `vinsect sweep` writes) is neither a
+    // parameter nor a metric.
+    let index_idx = (header.first().map(String::as_str) == Some("index")).then_some(0);
+    let first = usize::from(index_idx.is_some());
     let param_idx: Vec<usize> = if params.is_empty() {
         let end = header
             .iter()
             .position(|h| KNOWN_METRICS.contains(&h.as_str()) || h == "status" || h == "error")
-            .unwrap_or(header.len().min(1));
-        if end == 0 {
+            .unwrap_or(header.len().min(first + 1));
+        if end <= first {
             return Err(bad_header(format!(
                 "no parameter columns before the first metric column (header `{}`)",
                 header.join(",")
             )));
         }
-        (0..end).collect()
+        (first..end).collect()
     } else {
         params
             .iter()
@@ -99,7 +104,12 @@ pub fn plot_sweep_with_params(
     let status_idx = col("status");
     let error_idx = col("error");
     let metric_idx: Vec<usize> = (0..header.len())
-        .filter(|i| !param_idx.contains(i) && Some(*i) != status_idx && Some(*i) != error_idx)
+        .filter(|i| {
+            !param_idx.contains(i)
+                && Some(*i) != status_idx
+                && Some(*i) != error_idx
+                && Some(*i) != index_idx
+        })
         .collect();
 
     let mut rows: Vec<Vec<String>> = Vec::new();

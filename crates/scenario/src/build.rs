@@ -3,7 +3,7 @@
 
 use std::f64::consts::PI;
 
-use vinsect_bem::{AeroParams, BladeElement, Elliptic, Planform, Tabulated};
+use vinsect_bem::{AeroModel, AeroParams, BladeElement, Elliptic, FastBladeElement, Kernel, Planform, Tabulated};
 use vinsect_dynamics::{BodyParams, Insect, Integrator, integrator_by_name};
 use vinsect_kinematics::Sinusoidal;
 
@@ -64,12 +64,30 @@ pub fn aero_params(config: &Config) -> AeroParams {
     }
 }
 
-/// The blade-element model of one wing.
+/// The blade-element model of one wing, with the scalar kernel (for its strips, cycle
+/// table and cycle history; [`aero_model`] honours `aero.kernel`).
 pub fn blade_element(config: &Config) -> Result<BladeElement, ScenarioError> {
     let k = kinematics(config)?;
     let p = planform(config)?;
     BladeElement::new(&k, p.as_ref(), aero_params(config), config.aero.n_tau)
         .map_err(|e| ConfigError::invalid("aero", &config.aero, e.to_string()).into())
+}
+
+/// The force-evaluation kernel named in `aero.kernel`.
+pub fn kernel(config: &Config) -> Result<Kernel, ScenarioError> {
+    let name = &config.aero.kernel;
+    Kernel::from_name(name)
+        .ok_or_else(|| ConfigError::invalid("aero.kernel", name, format!("one of {:?}", crate::config::KERNELS)).into())
+}
+
+/// The aerodynamic model of one wing, evaluated by the kernel named in `aero.kernel`.
+pub fn aero_model(config: &Config) -> Result<Box<dyn AeroModel>, ScenarioError> {
+    let kernel = kernel(config)?;
+    let model = blade_element(config)?;
+    Ok(match kernel {
+        Kernel::Scalar => Box::new(model),
+        Kernel::Fast => Box::new(FastBladeElement::from_scalar(model)),
+    })
 }
 
 /// The body parameters of `[insect]` and `[air]`.
@@ -85,8 +103,8 @@ pub fn body(config: &Config) -> BodyParams {
 
 /// The insect: the blade-element wings and the body.
 pub fn insect(config: &Config) -> Result<Insect, ScenarioError> {
-    let aero = blade_element(config)?;
-    Insect::new(Box::new(aero), body(config))
+    let aero = aero_model(config)?;
+    Insect::new(aero, body(config))
         .map_err(|e| ConfigError::invalid("insect", &config.insect, e.to_string()).into())
 }
 
@@ -96,4 +114,55 @@ pub fn integrator(config: &Config) -> Result<Box<dyn Integrator>, ScenarioError>
         ConfigError::invalid("sim.integrator", &config.sim.integrator, format!("one of {:?}", vinsect_dynamics::INTEGRATORS))
             .into()
     })
+}
+
+#[cfg(test)]
+mod kernel_tests {
+    use super::*;
+
+    /// `aero.kernel` accepts exactly the kernels of `vinsect_bem::Kernel`.
+    #[test]
+    fn kernel_names_match_the_aero_crate() {
+        let names: Vec<&str> = Kernel::ALL.iter().map(|k| k.name()).collect();
+        assert_eq!(names, crate::config::KERNELS);
+        let mut config = Config::default();
+        for name in crate::config::KERNELS {
+            config.aero.kernel = name.into();
+            assert_eq!(kernel(&config).unwrap().name(), name);
+        }
+        config.aero.kernel = "gpu".into();
+        assert!(kernel(&config).is_err());
+    }
+
+    /// The paper's point-to-point flight (first 2 s) with the fast kernel stays within
+    /// 1e-12 relative of the scalar one under the same controller. (Each kernel's own
+    /// hover design differs by ≈ 1e-10: the central differences of the linearisation,
+    /// step 1e-6, amplify the last-bit differences of the forces; docs/performance.md.)
+    #[test]
+    fn fast_flight_follows_the_scalar_flight() {
+        use crate::sim::{Setup, fly};
+        use vinsect_dynamics::{State, step_count};
+        let mut config = crate::presets::load("paper-point-to-point").unwrap();
+        config.sim.duration_s = Some(2.0);
+        let setup = Setup::new(&config).unwrap();
+        let cfg = &setup.config;
+        let steps = step_count(cfg.duration(), cfg.sim.dt_s);
+        let start = State::new(cfg.scenario.start[0], cfg.scenario.start[1], 0.0, 0.0);
+        let flights: Vec<_> = ["scalar", "fast"]
+            .map(|name| {
+                let mut c = cfg.clone();
+                c.aero.kernel = name.into();
+                let insect = insect(&c).unwrap();
+                let mut policy = setup.policy().unwrap();
+                fly(&insect, setup.integrator.as_ref(), &setup.controller(), policy.as_mut(), start, cfg.sim.dt_s, steps, None)
+            })
+            .into();
+        let (a, b) = (&flights[0], &flights[1]);
+        assert_eq!(a.records.len(), b.records.len());
+        for i in 0..4 {
+            let scale = a.records.iter().map(|r| r.state[i].abs()).fold(0.0, f64::max);
+            let diff = a.records.iter().zip(&b.records).map(|(x, y)| (x.state[i] - y.state[i]).abs()).fold(0.0, f64::max);
+            assert!(diff <= 1e-12 * scale, "state[{i}]: {diff:e} of {scale:e}");
+        }
+    }
 }

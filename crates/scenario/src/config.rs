@@ -108,7 +108,7 @@ impl Default for AirConfig {
 }
 
 /// The force-evaluation kernels accepted in `aero.kernel`.
-pub const KERNELS: [&str; 1] = ["scalar"];
+pub const KERNELS: [&str; 2] = ["scalar", "fast"];
 
 /// `[aero]`: resolution and switches of the blade-element model.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -124,7 +124,9 @@ pub struct AeroConfig {
     pub added_mass: bool,
     /// Force coefficients: `"dickinson"` (eqs. 15–16, the only fit shipped).
     pub coefficients: String,
-    /// Force-evaluation kernel: `"scalar"` (the straightforward loop).
+    /// Force-evaluation kernel: `"scalar"` (the straightforward loop) or `"fast"`
+    /// (vectorised, polynomial transcendentals; agrees with `"scalar"` to better than
+    /// 1e-12 relative, see docs/performance.md).
     pub kernel: String,
 }
 

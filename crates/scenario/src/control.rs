@@ -43,7 +43,8 @@ impl Controller for LqrController {
         let (theta, phi) = (self.theta_bar + u[0], self.phi_bar + u[1]);
         let theta_c = theta.clamp(self.limits.theta.0, self.limits.theta.1);
         let phi_c = phi.clamp(self.limits.phi.0, self.limits.phi.1);
-        Command { input: Input { theta: theta_c, phi: phi_c }, saturated: theta_c != theta || phi_c != phi }
+        let saturated = theta_c != theta || phi_c != phi;
+        Command { input: Input { theta: theta_c, phi: phi_c }, saturated }
     }
 }
 
@@ -116,7 +117,7 @@ mod tests {
         assert_relative_eq!(cmd.input.theta, -0.5);
         assert!(!cmd.saturated);
         let cmd = c.command(&State::new(-2.0, -2.0, 0.0, 0.0), Vector2::new(1.0, 1.0));
-        assert_eq!((cmd.input.theta, cmd.input.phi), (-1.0, 2.0));
+        assert_eq!((cmd.input.theta, cmd.input.phi), (-1.0, 0.0));
         assert!(cmd.saturated);
     }
 

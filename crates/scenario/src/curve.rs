@@ -211,7 +211,7 @@ impl Polyline {
         let mut cumulative = vec![0.0];
         for w in points.windows(2) {
             let l = (w[1] - w[0]).norm();
-            if !(l > 0.0) {
+            if l.is_nan() || l <= 0.0 {
                 return None;
             }
             cumulative.push(cumulative.last().copied().unwrap_or(0.0) + l);

@@ -13,6 +13,7 @@ pub mod hover;
 pub mod output;
 pub mod presets;
 pub mod sim;
+pub mod sweep;
 pub mod validate;
 
 pub use config::Config;

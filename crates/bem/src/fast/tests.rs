@@ -1,0 +1,211 @@
+//! The fast kernel against the scalar one: forces within 1e-12 relative at random
+//! conditions and resolutions, the special rules kept exactly, the polynomials within a
+//! few ulps of libm, and the same bits on every SIMD width.
+#![allow(clippy::float_cmp, reason = "exact values are the property under test")]
+
+use super::vmath::Ctx;
+use super::*;
+use crate::{Elliptic, ForceCoefficients, Tabulated};
+use proptest::prelude::*;
+use pulp::Scalar;
+use std::f64::consts::FRAC_PI_2;
+use vinsect_kinematics::Sinusoidal;
+
+fn kin() -> Sinusoidal {
+    Sinusoidal::new(202.0, 55f64.to_radians()).unwrap()
+}
+
+fn pair(
+    params: AeroParams,
+    n_tau: usize,
+    planform: &dyn Planform,
+) -> (BladeElement, FastBladeElement) {
+    let scalar = BladeElement::new(&kin(), planform, params, n_tau).unwrap();
+    let fast = FastBladeElement::from_scalar(scalar.clone());
+    (scalar, fast)
+}
+
+fn elliptic() -> Elliptic {
+    Elliptic::new(2.5e-3, 0.8e-3).unwrap()
+}
+
+/// max over components of |fast − scalar| / |scalar| (norm of the force vector).
+fn relative_difference(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
+    let d = (a - b).abs().max();
+    if d == 0.0 { 0.0 } else { d / b.norm() }
+}
+
+fn check(
+    scalar: &BladeElement,
+    fast: &FastBladeElement,
+    v: Vector2<f64>,
+    theta: f64,
+    phi: f64,
+) -> Result<(), TestCaseError> {
+    let s = scalar.wing_force(v, theta, phi);
+    let f = fast.wing_force(v, theta, phi);
+    let rel = relative_difference(f, s);
+    prop_assert!(
+        rel <= 1e-12,
+        "fast {f:?} vs scalar {s:?}: {rel:e} relative at v = {v:?}, θ = {theta}, φ = {phi}"
+    );
+    // The portable path gives the same bits as the vectorised one.
+    let p = fast.wing_force_portable(v, theta, phi);
+    prop_assert!(p == f, "portable {p:?} vs SIMD {f:?}");
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// The default resolution over the whole flight envelope.
+    #[test]
+    fn fast_agrees_with_scalar(theta_deg in -90.0f64..90.0, phi_deg in 0.0f64..180.0, vx in -3.0f64..3.0, vy in -3.0f64..3.0) {
+        let (s, f) = pair(AeroParams::default(), 64, &elliptic());
+        check(&s, &f, Vector2::new(vx, vy), theta_deg.to_radians(), phi_deg.to_radians())?;
+    }
+
+    /// Other resolutions (N_τ not a multiple of 8 exercises the padding), switches and
+    /// planforms.
+    #[test]
+    fn fast_agrees_with_scalar_at_any_resolution(
+        n_span in 1usize..=80,
+        quarter_n_tau in 1usize..=64,
+        rotational in any::<bool>(),
+        added_mass in any::<bool>(),
+        tabulated in any::<bool>(),
+        theta_deg in -90.0f64..90.0, phi_deg in 0.0f64..180.0, vx in -3.0f64..3.0, vy in -3.0f64..3.0,
+    ) {
+        let params = AeroParams { n_span, rotational_velocity: rotational, added_mass, ..AeroParams::default() };
+        let table = Tabulated::new(2.5e-3, &[(0.0, 0.1), (0.3, 0.4), (0.8, 0.3), (1.0, 0.0)]).unwrap();
+        let planform: &dyn Planform = if tabulated { &table } else { &elliptic() };
+        let (s, f) = pair(params, 4 * quarter_n_tau, planform);
+        check(&s, &f, Vector2::new(vx, vy), theta_deg.to_radians(), phi_deg.to_radians())?;
+    }
+
+    /// Slow flight near hover, where samples come close to the tie rule's cases.
+    #[test]
+    fn fast_agrees_with_scalar_near_hover(theta_deg in -5.0f64..5.0, phi_deg in 0.0f64..5.0, vx in -1e-3f64..1e-3, vy in -1e-3f64..1e-3) {
+        let (s, f) = pair(AeroParams::default(), 64, &elliptic());
+        check(&s, &f, Vector2::new(vx, vy), theta_deg.to_radians(), phi_deg.to_radians())?;
+    }
+}
+
+/// The symmetric and degenerate cases: hover, φ = 0 (every strip on the lift-sign tie),
+/// u = 0 (no pitching velocity, no stroke, no body motion).
+#[test]
+fn special_cases() {
+    let (s, f) = pair(AeroParams::default(), 64, &elliptic());
+    for (v, theta, phi) in [
+        (Vector2::zeros(), 0.0, 96.84f64.to_radians()),
+        (Vector2::zeros(), 0.0, 0.0),
+        (Vector2::new(1.0, 0.0), 0.0, 0.0),
+        (Vector2::new(0.0, -1.0), FRAC_PI_2, 0.0),
+        (Vector2::new(0.0, 1.0), -FRAC_PI_2, PI_LIMIT),
+    ] {
+        let (a, b) = (s.wing_force(v, theta, phi), f.wing_force(v, theta, phi));
+        assert!(
+            relative_difference(b, a) <= 1e-12,
+            "{v:?} {theta} {phi}: {a:?} vs {b:?}"
+        );
+    }
+    // u = 0 at every sample: no dynamic-pressure force at all, exactly.
+    let params = AeroParams {
+        rotational_velocity: false,
+        added_mass: false,
+        ..AeroParams::default()
+    };
+    let (s, f) = pair(params, 64, &elliptic());
+    assert_eq!(s.wing_force(Vector2::zeros(), 0.3, 0.0), Vector2::zeros());
+    assert_eq!(f.wing_force(Vector2::zeros(), 0.3, 0.0), Vector2::zeros());
+}
+const PI_LIMIT: f64 = std::f64::consts::PI;
+
+const LIFT_PHASE_DEG: f64 = 7.2;
+const DRAG_PHASE_DEG: f64 = 9.82;
+
+/// The constants copied from `Dickinson` give its coefficients bit for bit (with libm).
+#[test]
+fn dickinson_constants_match() {
+    for k in 0..=1000 {
+        let a = k as f64 / 1000.0 * FRAC_PI_2;
+        let cl =
+            LIFT_OFFSET + LIFT_AMPLITUDE * (LIFT_SLOPE * a - LIFT_PHASE_DEG.to_radians()).sin();
+        let cd =
+            DRAG_OFFSET - DRAG_AMPLITUDE * (DRAG_SLOPE * a - DRAG_PHASE_DEG.to_radians()).cos();
+        assert_eq!(cl, Dickinson.lift(a));
+        assert_eq!(cd, Dickinson.drag(a));
+    }
+}
+
+/// The shifts hi + lo are the phases (as the scalar kernel rounds them) plus π/2.
+#[test]
+fn shifts_match_the_phases() {
+    for (shift, phase_deg) in [(LIFT_SHIFT, LIFT_PHASE_DEG), (DRAG_SHIFT, DRAG_PHASE_DEG)] {
+        let phase = phase_deg.to_radians();
+        // shift.0 − π/2 is exact (Sterbenz); compare the remainder in double-double.
+        let rest = (shift.0 - FRAC_PI_2) - phase;
+        let expected = 6.123_233_995_736_766e-17 - shift.1; // π/2 − FRAC_PI_2 − lo
+        assert!((rest - expected).abs() < 1e-30, "{rest:e} vs {expected:e}");
+    }
+}
+
+/// Distance in units in the last place of `b`.
+fn ulps(a: f64, b: f64) -> f64 {
+    (a - b).abs() / (b.abs().max(f64::MIN_POSITIVE) * f64::EPSILON)
+}
+
+/// α_e within 2 ulps of libm's atan2(|ĉ·ŵ|, |ĉ·û|) over all directions, and within
+/// 2 ulps of π/2 of the scalar kernel's min(|a|, π − |a|) (which loses the relative
+/// accuracy of small angles near a = ±π in π − |a|).
+#[test]
+fn alpha_e_is_accurate() {
+    let (mut worst, mut worst_abs): (f64, f64) = (0.0, 0.0);
+    let n = 200_000;
+    for k in 0..n {
+        let angle =
+            (k as f64 + 0.37) / n as f64 * 2.0 * std::f64::consts::PI - std::f64::consts::PI;
+        let (c_w, c_u) = angle.sin_cos();
+        let fast = Ctx::<Scalar, 1>(Scalar).alpha_e([c_u], [c_w])[0];
+        worst = worst.max(ulps(fast, c_w.abs().atan2(c_u.abs())));
+        let a = c_w.atan2(c_u);
+        let scalar = a.abs().min(std::f64::consts::PI - a.abs());
+        worst_abs = worst_abs.max((fast - scalar).abs() / (FRAC_PI_2 * f64::EPSILON));
+    }
+    eprintln!("alpha_e: {worst} ulps, {worst_abs} ulps of pi/2");
+    assert!(worst <= 2.0, "α_e off by {worst} ulps");
+    assert!(
+        worst_abs <= 2.0,
+        "α_e off the scalar kernel's by {worst_abs} ulps of π/2"
+    );
+}
+
+/// sin and cos within a few ulps (absolute, in units of 2⁻⁵³) on |w| ≤ 1.75, the
+/// shifted arguments of the coefficient fits.
+#[test]
+fn sin_cos_are_accurate() {
+    let (mut worst_sin, mut worst_cos): (f64, f64) = (0.0, 0.0);
+    let n = 200_000;
+    let unit = f64::EPSILON / 2.0;
+    for k in 0..=n {
+        let w = -1.75 + 3.5 * k as f64 / n as f64;
+        worst_sin =
+            worst_sin.max((Ctx::<Scalar, 1>(Scalar).sin_centred([w])[0] - w.sin()).abs() / unit);
+        worst_cos =
+            worst_cos.max((Ctx::<Scalar, 1>(Scalar).cos_centred([w])[0] - w.cos()).abs() / unit);
+    }
+    eprintln!("sin {worst_sin}, cos {worst_cos}");
+    assert!(
+        worst_sin <= 4.0 && worst_cos <= 4.0,
+        "sin {worst_sin}, cos {worst_cos} × 2^-53"
+    );
+}
+
+#[test]
+fn kernel_names_round_trip() {
+    for k in Kernel::ALL {
+        assert_eq!(Kernel::from_name(k.name()), Some(k));
+    }
+    assert_eq!(Kernel::from_name("gpu"), None);
+    assert_eq!(Kernel::default(), Kernel::Scalar);
+}

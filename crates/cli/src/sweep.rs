@@ -1,0 +1,571 @@
+//! `vinsect sweep` and `vinsect sweep-merge`: parameter sweeps flown in parallel, with a
+//! progress bar, sharding over machines, and Ctrl-C / resume (issue 6, docs/sweeps.md).
+//!
+//! The grid, the overrides and the text of `sweep.csv` are `vinsect_scenario::sweep`'s;
+//! this module runs the flights and does the I/O. Rows are kept by grid index and
+//! `sweep.csv` is rewritten whole (atomically, at most every [`CHECKPOINT`]) with the rows
+//! finished so far in index order, so the file is valid at any moment and the finished
+//! file does not depend on the number of jobs, the shards or interruptions.
+
+use std::collections::BTreeMap;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, mpsc};
+use std::time::{Duration, Instant};
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
+use rayon::prelude::*;
+use vinsect_scenario::output::trajectory_csv;
+use vinsect_scenario::sweep::{
+    self, Base, FlightOutcome, Row, RowMetrics, Shard, Sweep, SweepError, SweepSpec,
+};
+use vinsect_scenario::{parse, presets};
+
+use crate::error::CliError;
+use crate::output::{read_text, write_atomically};
+
+/// Exit code of an interrupted sweep (128 + SIGINT, as shells report it).
+const EXIT_INTERRUPTED: i32 = 130;
+/// Longest time between two rewrites of `sweep.csv` while flights finish.
+const CHECKPOINT: Duration = Duration::from_millis(500);
+
+impl From<SweepError> for CliError {
+    fn from(e: SweepError) -> Self {
+        Self::Input(e.to_string())
+    }
+}
+
+/// Fly a parameter sweep: every point of the grid of a sweep file, in parallel.
+///
+/// Writes DIR/sweep.csv (one row per flight: index, swept values, status, metrics, error)
+/// and DIR/sweep.toml (the resolved sweep). A flight that fails is a row with status
+/// `error`; the exit code is 0 all the same. Ctrl-C stops after the flights in progress,
+/// leaves a valid sweep.csv and prints how to resume (exit code 130). See docs/sweeps.md.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Sweep file (TOML): a base scenario and the parameters to vary (docs/sweeps.md).
+    pub sweep: PathBuf,
+    /// Output folder (default: runs/sweep-NAME, NAME the sweep file's name).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Flights in parallel (default: all cores); 1 flies them one by one, with identical
+    /// results.
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// Fly only the I-th of N interleaved slices of the grid (grid indices with
+    /// index % N == I - 1), for spreading a sweep over machines; join with `sweep-merge`.
+    #[arg(long, value_name = "I/N", value_parser = Shard::parse)]
+    pub shard: Option<Shard>,
+    /// Skip the grid points already in DIR/sweep.csv (DIR/sweep.toml must be this sweep).
+    #[arg(long)]
+    pub resume: bool,
+    /// Also write each flight's trajectory to DIR/flights/INDEX/trajectory.csv.
+    #[arg(long)]
+    pub keep_trajectories: bool,
+    /// Check the sweep file and every grid point, print the grid, fly nothing.
+    #[arg(long)]
+    pub dry_run: bool,
+}
+
+/// Join the outputs of `vinsect sweep --shard I/N` runs into one sweep.csv, identical to
+/// that of an unsharded run.
+#[derive(Debug, Args)]
+pub struct SweepMergeArgs {
+    /// The shard output folders, each with sweep.csv and sweep.toml of the same sweep.
+    #[arg(required = true, value_name = "SHARD_DIR")]
+    pub shards: Vec<PathBuf>,
+    /// Output folder for the merged sweep.csv and sweep.toml (may be one of the shards).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Write the merged file even when grid points are missing (they stay missing; a later
+    /// `vinsect sweep --resume` on the merged folder flies them).
+    #[arg(long)]
+    pub allow_missing: bool,
+}
+
+/// Reads a sweep file and its base scenario; per-point validation is the caller's.
+fn load(path: &Path, text: &str) -> Result<Sweep, CliError> {
+    let at = |e: &dyn std::fmt::Display| CliError::Input(format!("{}: {e}", path.display()));
+    let spec = SweepSpec::parse(text).map_err(|e| at(&e))?;
+    let base = match spec.base().map_err(|e| at(&e))? {
+        Base::File(f) => {
+            let p = path.parent().unwrap_or(Path::new("")).join(f);
+            parse(&read_text(&p)?).map_err(|e| CliError::Input(format!("{}: {e}", p.display())))?
+        }
+        Base::Preset(name) => presets::load(name).map_err(|_| {
+            let names: Vec<&str> = presets::PRESETS.iter().map(|p| p.0).collect();
+            at(&format!(
+                "invalid value for `preset`: {name:?} (accepted: one of {names:?})"
+            ))
+        })?,
+        Base::Inline(t) => {
+            sweep::config_from_table(t).map_err(|e| at(&format!("[config]: {e}")))?
+        }
+    };
+    Sweep::unchecked(&spec, &base).map_err(|e| at(&e))
+}
+
+/// `vinsect sweep`.
+pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
+    let jobs = match args.jobs {
+        Some(0) => {
+            return Err(CliError::Input(
+                "invalid value for `--jobs`: 0 (accepted: at least 1)".into(),
+            ));
+        }
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, usize::from),
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .thread_name(|i| format!("sweep-{i}"))
+        .build()
+        .map_err(|e| CliError::Io(format!("cannot start {jobs} worker threads: {e}")))?;
+    let sweep = load(&args.sweep, &read_text(&args.sweep)?)?;
+    // Every grid point is checked before any flight; the first invalid one is reported.
+    if let Some(i) = pool.install(|| {
+        (0..sweep.len())
+            .into_par_iter()
+            .find_first(|&i| sweep.config(i).is_err())
+    }) {
+        let e = sweep.config(i).expect_err("found invalid");
+        return Err(CliError::Input(format!("{}: {e}", args.sweep.display())));
+    }
+    let shard = args.shard.unwrap_or(Shard { i: 1, n: 1 });
+    let mine: Vec<usize> = (0..sweep.len()).filter(|&i| shard.contains(i)).collect();
+    if args.dry_run {
+        print_grid(&args.sweep, &sweep, args.shard, mine.len());
+        return Ok(());
+    }
+
+    let out = args.out.clone().unwrap_or_else(|| {
+        let stem = args
+            .sweep
+            .file_stem()
+            .map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
+        PathBuf::from("runs").join(format!("sweep-{stem}"))
+    });
+    let resolved = sweep.resolved_toml();
+    let mut rows = BTreeMap::new();
+    if args.resume {
+        rows = resumable_rows(&sweep, &resolved, &out)?;
+    }
+    let todo: Vec<usize> = mine
+        .iter()
+        .copied()
+        .filter(|i| !rows.contains_key(i))
+        .collect();
+    write_atomically(
+        &out,
+        &[
+            ("sweep.toml", &resolved),
+            ("sweep.csv", &sweep.csv_text(&rows)),
+        ],
+    )?;
+
+    let stop = Arc::new(AtomicBool::new(false));
+    let handler_stop = Arc::clone(&stop);
+    if let Err(e) = ctrlc::set_handler(move || {
+        if handler_stop.swap(true, Ordering::SeqCst) {
+            // A second Ctrl-C: sweep.csv already holds every row written so far.
+            std::process::exit(EXIT_INTERRUPTED);
+        }
+    }) {
+        eprintln!("warning: Ctrl-C will not stop the sweep cleanly: {e}");
+    }
+
+    let keep = args.keep_trajectories.then(|| out.join("flights"));
+    let width = (sweep.len() - 1).to_string().len();
+    let total = mine.len();
+    let pb = progress_bar(total, total - todo.len(), args.shard);
+    let started = Instant::now();
+    let (mut flown, mut fatal) = (0usize, None);
+    let (tx, rx) = mpsc::channel::<Result<(usize, String), CliError>>();
+    std::thread::scope(|scope| {
+        let (sweep, todo, stop, pool, keep) = (&sweep, &todo, &stop, &pool, keep.as_deref());
+        scope.spawn(move || {
+            pool.install(|| {
+                todo.par_iter().for_each_with(tx, |tx, &index| {
+                    if !stop.load(Ordering::SeqCst) {
+                        let _ = tx.send(fly_one(sweep, index, keep, width));
+                    }
+                });
+            });
+        });
+        // The first row is written at once, then at most every CHECKPOINT, or every ten
+        // times as long as a write takes (a large sweep.csv).
+        let (mut last_write, mut dirty, mut announced) = (None::<Instant>, false, false);
+        let mut interval = CHECKPOINT;
+        let mut logger = PlainLog::new(&pb, total);
+        loop {
+            match rx.recv_timeout(Duration::from_millis(100)) {
+                Ok(Ok((index, line))) => {
+                    rows.insert(index, line);
+                    (flown, dirty) = (flown + 1, true);
+                    pb.inc(1);
+                    logger.log(&pb);
+                }
+                Ok(Err(e)) => {
+                    fatal.get_or_insert(e);
+                    stop.store(true, Ordering::SeqCst);
+                }
+                Err(mpsc::RecvTimeoutError::Timeout) => {}
+                Err(mpsc::RecvTimeoutError::Disconnected) => break,
+            }
+            if stop.load(Ordering::SeqCst) && !announced && fatal.is_none() {
+                note(
+                    &pb,
+                    "interrupted: finishing the flights in progress (Ctrl-C again to stop now)",
+                );
+                announced = true;
+            }
+            if dirty && last_write.is_none_or(|t| t.elapsed() >= interval) {
+                let t = Instant::now();
+                if let Err(e) = write_atomically(&out, &[("sweep.csv", &sweep.csv_text(&rows))]) {
+                    fatal.get_or_insert(e);
+                    stop.store(true, Ordering::SeqCst);
+                }
+                interval = CHECKPOINT.max(t.elapsed() * 10);
+                (last_write, dirty) = (Some(Instant::now()), false);
+            }
+        }
+    });
+    write_atomically(&out, &[("sweep.csv", &sweep.csv_text(&rows))])?;
+    let elapsed = started.elapsed().as_secs_f64();
+    let done = mine.iter().filter(|i| rows.contains_key(i)).count();
+    if let Some(e) = fatal {
+        pb.finish_and_clear();
+        eprintln!(
+            "the {done} flights finished are in {}",
+            out.join("sweep.csv").display()
+        );
+        return Err(e);
+    }
+    let csv_path = out.join("sweep.csv");
+    if done < total {
+        pb.finish_and_clear();
+        let mut cmd = format!(
+            "vinsect sweep {} --out {} --resume",
+            args.sweep.display(),
+            out.display()
+        );
+        if let Some(s) = args.shard {
+            cmd.push_str(&format!(" --shard {s}"));
+        }
+        if args.keep_trajectories {
+            cmd.push_str(" --keep-trajectories");
+        }
+        eprintln!(
+            "interrupted: {done} of {total} flights are in {}; to fly the other {}:",
+            csv_path.display(),
+            total - done
+        );
+        eprintln!("  {cmd}");
+        std::process::exit(EXIT_INTERRUPTED);
+    }
+    pb.finish_and_clear();
+    let failed_total = count_failed(
+        &sweep,
+        rows.iter()
+            .filter(|(i, _)| shard.contains(**i))
+            .map(|(_, l)| l),
+    );
+    let shard_note = args.shard.map_or(String::new(), |s| {
+        format!(" (shard {s} of a grid of {})", sweep.len())
+    });
+    eprintln!(
+        "{flown} flights in {elapsed:.2} s ({:.1} per second, {jobs} jobs){}",
+        flown as f64 / elapsed.max(1e-9),
+        if todo.len() < total {
+            format!("; {} were already done", total - todo.len())
+        } else {
+            String::new()
+        }
+    );
+    if failed_total > 0 {
+        eprintln!(
+            "warning: {failed_total} of {total} flights failed: their rows have status `error` and the message in `error`"
+        );
+    }
+    println!(
+        "{total} flights{shard_note}, {} ok, {failed_total} failed: {}",
+        total - failed_total,
+        csv_path.display()
+    );
+    Ok(())
+}
+
+/// The rows of DIR/sweep.csv to keep with `--resume`, after checking DIR/sweep.toml.
+fn resumable_rows(
+    sweep: &Sweep,
+    resolved: &str,
+    out: &Path,
+) -> Result<BTreeMap<usize, String>, CliError> {
+    let toml_path = out.join("sweep.toml");
+    match std::fs::read_to_string(&toml_path) {
+        Ok(t) if t == resolved => {}
+        Ok(_) => {
+            return Err(CliError::Input(format!(
+                "{} is a different sweep: --resume continues the same sweep only (choose another --out, or drop --resume to start over)",
+                toml_path.display()
+            )));
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            eprintln!(
+                "note: nothing to resume in {}: flying the whole sweep",
+                out.display()
+            );
+            return Ok(BTreeMap::new());
+        }
+        Err(e) => return Err(CliError::io("read", &toml_path, e)),
+    }
+    let csv_path = out.join("sweep.csv");
+    let text = match std::fs::read_to_string(&csv_path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(BTreeMap::new()),
+        Err(e) => return Err(CliError::io("read", &csv_path, e)),
+    };
+    let (rows, dropped) = sweep
+        .parse_csv(&text)
+        .map_err(|e| CliError::Input(format!("{}: {e}", csv_path.display())))?;
+    if dropped {
+        eprintln!(
+            "note: {}: its last line was incomplete; that flight is flown again",
+            csv_path.display()
+        );
+    }
+    Ok(rows)
+}
+
+/// Flies grid point `index`: its index and `sweep.csv` line. Only an I/O
+/// failure (writing its trajectory) is an error; a panic becomes a row with an error.
+fn fly_one(
+    sweep: &Sweep,
+    index: usize,
+    keep: Option<&Path>,
+    width: usize,
+) -> Result<(usize, String), CliError> {
+    let outcome = match sweep.config(index) {
+        Ok(config) => {
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| sweep::fly(index, &config)))
+                .unwrap_or_else(|panic| {
+                    let what = panic
+                        .downcast_ref::<&str>()
+                        .map(|s| s.to_string())
+                        .or_else(|| panic.downcast_ref::<String>().cloned())
+                        .unwrap_or_default();
+                    failed_row(
+                        index,
+                        format!("internal error (a panic, please report it): {what}"),
+                    )
+                })
+        }
+        Err(e) => failed_row(index, e.to_string()),
+    };
+    if let (Some(dir), Some(flight)) = (keep, &outcome.flight) {
+        let name = if flight.error.is_some() {
+            "trajectory.partial.csv"
+        } else {
+            "trajectory.csv"
+        };
+        write_atomically(
+            &dir.join(format!("{index:0width$}")),
+            &[(name, &trajectory_csv(flight))],
+        )?;
+    }
+    Ok((index, sweep.csv_row(&outcome.row)))
+}
+
+fn failed_row(index: usize, error: String) -> FlightOutcome {
+    FlightOutcome {
+        row: Row {
+            index,
+            metrics: RowMetrics::default(),
+            error: Some(error),
+        },
+        flight: None,
+    }
+}
+
+/// The number of `rows` (sweep.csv lines) with status `error`.
+fn count_failed<'a>(sweep: &Sweep, rows: impl Iterator<Item = &'a String>) -> usize {
+    let status = sweep.params().len() + 1;
+    rows.filter(|line| {
+        let mut rdr = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .from_reader(line.as_bytes());
+        rdr.records()
+            .next()
+            .and_then(Result::ok)
+            .is_some_and(|r| r.get(status) == Some("error"))
+    })
+    .count()
+}
+
+/// A line on stderr, above the progress bar if it is drawn.
+fn note(pb: &ProgressBar, line: &str) {
+    if pb.is_hidden() {
+        eprintln!("{line}");
+    } else {
+        pb.println(line);
+    }
+}
+
+fn progress_bar(total: usize, done: usize, shard: Option<Shard>) -> ProgressBar {
+    let pb = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
+    let style = ProgressStyle::with_template(
+        "{prefix}{elapsed_precise} [{wide_bar}] {pos}/{len} flights, {rate}, ETA {eta}",
+    )
+    .expect("a valid template")
+    .with_key(
+        "rate",
+        |state: &ProgressState, w: &mut dyn std::fmt::Write| {
+            let _ = write!(w, "{:.1}/s", state.per_sec());
+        },
+    )
+    .progress_chars("=> ");
+    pb.set_style(style);
+    if let Some(s) = shard {
+        pb.set_prefix(format!("shard {s} "));
+    }
+    pb.set_position(done as u64);
+    pb.reset_eta();
+    pb
+}
+
+/// Progress lines for logs (a batch job's stderr), where the bar is hidden: one every
+/// tenth of the sweep or minute, at most one every 2 s.
+struct PlainLog {
+    on: bool,
+    total: usize,
+    started: Instant,
+    last: Instant,
+    last_tenth: u64,
+    start_pos: u64,
+}
+
+impl PlainLog {
+    fn new(pb: &ProgressBar, total: usize) -> Self {
+        let on = pb.is_hidden() && !std::io::stderr().is_terminal();
+        let now = Instant::now();
+        Self {
+            on,
+            total,
+            started: now,
+            last: now,
+            last_tenth: pb.position() * 10 / total.max(1) as u64,
+            start_pos: pb.position(),
+        }
+    }
+
+    fn log(&mut self, pb: &ProgressBar) {
+        let pos = pb.position();
+        let tenth = pos * 10 / self.total.max(1) as u64;
+        let since = self.last.elapsed();
+        if !self.on
+            || since < Duration::from_secs(2)
+            || (tenth == self.last_tenth && since < Duration::from_secs(60))
+        {
+            return;
+        }
+        (self.last_tenth, self.last) = (tenth, Instant::now());
+        let rate = (pos - self.start_pos) as f64 / self.started.elapsed().as_secs_f64().max(1e-9);
+        let left = (self.total as u64 - pos) as f64 / rate.max(1e-9);
+        eprintln!(
+            "sweep: {pos}/{} flights, {rate:.1} per second, about {left:.0} s left",
+            self.total
+        );
+    }
+}
+
+fn print_grid(path: &Path, sweep: &Sweep, shard: Option<Shard>, mine: usize) {
+    let shard = shard.map_or(String::new(), |s| format!(", {mine} in shard {s}"));
+    println!(
+        "{}: {} grid points{shard}, every one valid",
+        path.display(),
+        sweep.len()
+    );
+    for p in sweep.params() {
+        let vals: Vec<String> = p.values.iter().map(sweep::format_value).collect();
+        let shown = if vals.len() <= 6 {
+            vals.join("; ")
+        } else {
+            format!("{}; {}; ...; {}", vals[0], vals[1], vals[vals.len() - 1])
+        };
+        println!("  {} ({} values): {shown}", p.path, vals.len());
+    }
+}
+
+/// `vinsect sweep-merge`.
+pub fn sweep_merge(args: &SweepMergeArgs) -> Result<(), CliError> {
+    let first_toml = args.shards[0].join("sweep.toml");
+    let resolved = read_text(&first_toml)?;
+    let sweep = load(&first_toml, &resolved)?;
+    let mut rows = BTreeMap::new();
+    for dir in &args.shards {
+        let toml_path = dir.join("sweep.toml");
+        if read_text(&toml_path)? != resolved {
+            return Err(CliError::Input(format!(
+                "{} is a different sweep from {}: merge shards of one sweep only",
+                toml_path.display(),
+                first_toml.display()
+            )));
+        }
+        let csv_path = dir.join("sweep.csv");
+        let in_csv =
+            |e: &dyn std::fmt::Display| CliError::Input(format!("{}: {e}", csv_path.display()));
+        let (shard_rows, dropped) = sweep
+            .parse_csv(&read_text(&csv_path)?)
+            .map_err(|e| in_csv(&e))?;
+        if dropped {
+            eprintln!(
+                "note: {}: its last line was incomplete and is left out",
+                csv_path.display()
+            );
+        }
+        for (index, line) in shard_rows {
+            if let Some(old) = rows.insert(index, line)
+                && old != rows[&index]
+            {
+                return Err(in_csv(&format!(
+                    "grid point {index} differs from the same point in an earlier shard"
+                )));
+            }
+        }
+    }
+    let missing: Vec<usize> = (0..sweep.len()).filter(|i| !rows.contains_key(i)).collect();
+    if !missing.is_empty() {
+        let shown: Vec<String> = missing.iter().take(10).map(usize::to_string).collect();
+        let msg = format!(
+            "{} of {} grid points are in none of the shards (indices {}{})",
+            missing.len(),
+            sweep.len(),
+            shown.join(", "),
+            if missing.len() > 10 { ", ..." } else { "" }
+        );
+        if !args.allow_missing {
+            return Err(CliError::Input(format!(
+                "{msg}: fly the missing shards (or pass --allow-missing)"
+            )));
+        }
+        eprintln!("warning: {msg}");
+    }
+    write_atomically(
+        &args.out,
+        &[
+            ("sweep.toml", &resolved),
+            ("sweep.csv", &sweep.csv_text(&rows)),
+        ],
+    )?;
+    let failed = count_failed(&sweep, rows.values());
+    println!(
+        "{} flights from {} shards, {} ok, {failed} failed: {}",
+        rows.len(),
+        args.shards.len(),
+        rows.len() - failed,
+        args.out.join("sweep.csv").display()
+    );
+    Ok(())
+}

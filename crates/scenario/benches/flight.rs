@@ -1,0 +1,75 @@
+//! Criterion benchmarks of the paper's point-to-point flight (MODEL.md §6.1; 10 s, 2020
+//! steps of RK4, 8080 force evaluations) with each force kernel: the setup (hover trim,
+//! linearisation, CARE) and the flight measured separately, and the time of a flight
+//! against N_r, N_τ and the number of steps.
+//!
+//! Run: `cargo bench -p vinsect-scenario --bench flight` (`-- 'fly '` for the flights
+//! alone, `-- table` for the table).
+
+use std::hint::black_box;
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use vinsect_scenario::{Config, presets, sim::Setup};
+
+fn paper(kernel: &str) -> Config {
+    let mut config = presets::load("paper-point-to-point").expect("preset");
+    config.aero.kernel = kernel.into();
+    config
+}
+
+fn flight(c: &mut Criterion) {
+    let mut group = c.benchmark_group("paper-point-to-point");
+    group.sample_size(10);
+    for kernel in ["scalar", "fast"] {
+        let config = paper(kernel);
+        group.bench_function(format!("setup {kernel}"), |b| {
+            b.iter(|| Setup::new(black_box(&config)).expect("setup"))
+        });
+        let setup = Setup::new(&config).expect("setup");
+        group.bench_function(format!("fly {kernel}"), |b| {
+            b.iter(|| setup.fly().expect("flight"))
+        });
+    }
+    group.finish();
+}
+
+/// The fast kernel's flight time against the resolution (at 10 s) and against the
+/// duration (at 20 × 64); throughput in force evaluations (4 per step).
+fn table(c: &mut Criterion) {
+    let mut group = c.benchmark_group("table fast");
+    group.sample_size(10);
+    for (n_span, n_tau) in [
+        (10, 64),
+        (20, 32),
+        (20, 64),
+        (20, 128),
+        (40, 64),
+        (40, 128),
+        (80, 256),
+    ] {
+        let mut config = paper("fast");
+        config.aero.n_span = n_span;
+        config.aero.n_tau = n_tau;
+        let setup = Setup::new(&config).expect("setup");
+        group.throughput(Throughput::Elements(8080));
+        group.bench_with_input(
+            BenchmarkId::new("resolution", format!("{n_span}x{n_tau}")),
+            &(),
+            |b, _| b.iter(|| setup.fly().expect("flight")),
+        );
+    }
+    for duration in [2.5, 5.0, 10.0, 20.0] {
+        let mut config = paper("fast");
+        config.sim.duration_s = Some(duration);
+        let setup = Setup::new(&config).expect("setup");
+        let steps = (duration / config.sim.dt_s + 1e-9).floor() as u64;
+        group.throughput(Throughput::Elements(4 * steps));
+        group.bench_with_input(BenchmarkId::new("steps", steps), &(), |b, _| {
+            b.iter(|| setup.fly().expect("flight"))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, flight, table);
+criterion_main!(benches);

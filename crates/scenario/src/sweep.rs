@@ -1,0 +1,1181 @@
+//! Parameter sweeps (issue 6): a base scenario and parameters to vary, expanded into a
+//! grid of configurations, and the one-row-per-flight table of their metrics.
+//!
+//! A sweep file ([`SweepSpec`], documented in `docs/sweeps.md`) names its base scenario
+//! (`base = "file.toml"`, `preset = "name"` or an inline `[config]` table), optional
+//! fixed overrides (`[set]`) and one or more `[[param]]`s, each a dotted config path with
+//! a list of `values` or a `range = { from, to, steps, scale }`. Several parameters form
+//! a grid in row-major order: the last parameter varies fastest, and a flight's grid
+//! index is its position in that order.
+//!
+//! Overrides are applied to the `toml::Value` of the base configuration and read back
+//! through the schema, so every key of [`Config`] can be swept, scalars and whole vectors
+//! alike, including optional keys absent from the base (`control.q`, `scenario.points`).
+//! [`Sweep::new`] checks every parameter value against the schema and every grid point
+//! against [`Config::validate`], so an unknown path, a value of the wrong type or an
+//! invalid grid point is an error before any flight runs.
+//!
+//! No I/O: the binary reads the files, runs the flights and writes `sweep.csv`, whose
+//! text (header, rows, parsing for resume and merge) is defined here.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+use toml::{Table, Value};
+
+use crate::sim::{Flight, Metrics, Setup};
+use crate::{Config, ConfigError};
+
+/// Largest number of grid points (flights) of one sweep.
+pub const MAX_GRID_POINTS: usize = 1_000_000;
+
+/// The metric columns of `sweep.csv`, in order, after the parameters and `status`
+/// (names as `vinsect_plot::sweep::KNOWN_METRICS`).
+pub const METRICS: [&str; 10] = [
+    "settle_time_s",
+    "final_distance_m",
+    "max_deviation_m",
+    "rms_deviation_m",
+    "phi_bar_deg",
+    "theta_bar_deg",
+    "saturated_steps",
+    "peak_theta_deg",
+    "peak_phi_deg",
+    "steps",
+];
+
+/// The first line of the resolved `sweep.toml`.
+const RESOLVED_COMMENT: &str = "# Resolved by vinsect: the base scenario written out in full ([config]) and the swept\n\
+# parameters; `vinsect sweep` on this file repeats the sweep.\n\n";
+
+/// Errors of a sweep definition: all are invalid input.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SweepError {
+    /// The sweep file could not be read into the schema (syntax, unknown key, wrong type).
+    #[error("{0}")]
+    Parse(String),
+    /// The sweep is malformed (no base, no parameter, an empty list, a bad range, ...).
+    #[error("{0}")]
+    Spec(String),
+    /// A dotted path that is not a key of the scenario schema.
+    #[error("unknown config path `{path}`: {message}")]
+    UnknownPath {
+        /// The dotted path as written.
+        path: String,
+        /// Why it was rejected.
+        message: String,
+    },
+    /// A value the key at `path` does not accept (wrong type or shape).
+    #[error("invalid value {value} for `{path}`: {message}")]
+    BadValue {
+        /// The dotted path.
+        path: String,
+        /// The value as written.
+        value: String,
+        /// Why it was rejected.
+        message: String,
+    },
+    /// A grid point whose configuration is invalid.
+    #[error("grid point {index} ({point}): {error}")]
+    InvalidPoint {
+        /// The grid index.
+        index: usize,
+        /// The swept values of the point, `path = value, ...`.
+        point: String,
+        /// The validation error.
+        error: ConfigError,
+    },
+    /// A `sweep.csv` that does not belong to this sweep or is malformed.
+    #[error("{0}")]
+    Csv(String),
+}
+
+/// A sweep file as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSpec {
+    /// Base scenario file, relative to the sweep file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base: Option<String>,
+    /// Base preset (see `vinsect presets`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<String>,
+    /// Fixed overrides applied to the base before the grid, by dotted path (nested tables
+    /// or quoted dotted keys); not columns of `sweep.csv`.
+    #[serde(default, skip_serializing_if = "Table::is_empty")]
+    pub set: Table,
+    /// The swept parameters, outermost first.
+    #[serde(default, rename = "param")]
+    pub params: Vec<ParamSpec>,
+    /// Inline base scenario (a scenario file's tables); the resolved `sweep.toml` uses it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub config: Option<Table>,
+}
+
+/// One `[[param]]`: a dotted config path and its values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParamSpec {
+    /// Dotted config path, e.g. `insect.mass_kg` or `control.q_diag`.
+    pub path: String,
+    /// The values, each of the key's type (a number, string, boolean or whole vector).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub values: Option<Vec<Value>>,
+    /// Evenly spaced numbers instead of `values`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub range: Option<RangeSpec>,
+}
+
+/// `range = { from, to, steps, scale }`: `steps` numbers from `from` to `to` inclusive.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RangeSpec {
+    /// First value.
+    pub from: Number,
+    /// Last value.
+    pub to: Number,
+    /// Number of values (≥ 1; 1 gives `from` alone).
+    pub steps: usize,
+    /// Spacing, `"linear"` (default) or `"log"` (geometric; `from`, `to` > 0).
+    #[serde(default)]
+    pub scale: Scale,
+}
+
+/// A range end as written: integers stay integers (for integer keys such as `aero.n_span`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Number {
+    /// An integer.
+    Integer(i64),
+    /// A float.
+    Float(f64),
+}
+
+impl Number {
+    fn as_f64(self) -> f64 {
+        match self {
+            Self::Integer(i) => i as f64,
+            Self::Float(f) => f,
+        }
+    }
+}
+
+/// The spacing of a range.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Scale {
+    /// Evenly spaced.
+    #[default]
+    Linear,
+    /// Evenly spaced logarithms.
+    Log,
+}
+
+/// Where the base scenario of a sweep comes from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Base<'a> {
+    /// A scenario file, relative to the sweep file.
+    File(&'a str),
+    /// A preset.
+    Preset(&'a str),
+    /// An inline `[config]` table.
+    Inline(&'a Table),
+}
+
+impl SweepSpec {
+    /// Reads a sweep file from TOML text (schema only; [`Sweep::new`] checks the rest).
+    pub fn parse(text: &str) -> Result<Self, SweepError> {
+        toml::from_str(text).map_err(|e| SweepError::Parse(e.to_string()))
+    }
+
+    /// The base scenario: exactly one of `base`, `preset` and `[config]`.
+    pub fn base(&self) -> Result<Base<'_>, SweepError> {
+        match (&self.base, &self.preset, &self.config) {
+            (Some(f), None, None) => Ok(Base::File(f)),
+            (None, Some(p), None) => Ok(Base::Preset(p)),
+            (None, None, Some(t)) => Ok(Base::Inline(t)),
+            _ => Err(SweepError::Spec(
+                "a sweep names exactly one base scenario: `base = \"file.toml\"`, `preset = \"name\"` or a `[config]` table"
+                    .into(),
+            )),
+        }
+    }
+}
+
+/// The configuration of an inline `[config]` table (schema and validation).
+pub fn config_from_table(table: &Table) -> Result<Config, ConfigError> {
+    let config: Config = Value::Table(table.clone())
+        .try_into()
+        .map_err(|e: toml::de::Error| ConfigError::Parse(e.to_string()))?;
+    config.validate()?;
+    Ok(config)
+}
+
+/// One swept parameter with its values expanded.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Param {
+    /// Dotted config path (the column name in `sweep.csv`).
+    pub path: String,
+    /// The values, in order.
+    pub values: Vec<Value>,
+}
+
+/// A checked sweep: the base configuration (with `[set]` applied) and the parameter grid.
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    base: Config,
+    base_value: Table,
+    params: Vec<Param>,
+    specs: Vec<ParamSpec>,
+    len: usize,
+}
+
+impl Sweep {
+    /// Checks `spec` against the base configuration `base`: every path and value against
+    /// the schema, the grid size, and every grid point with [`Config::validate`].
+    pub fn new(spec: &SweepSpec, base: &Config) -> Result<Self, SweepError> {
+        let sweep = Self::unchecked(spec, base)?;
+        for index in 0..sweep.len {
+            sweep.config(index)?;
+        }
+        Ok(sweep)
+    }
+
+    /// As [`Sweep::new`] without validating each grid point (the caller calls
+    /// [`Sweep::config`] on every index, e.g. in parallel).
+    pub fn unchecked(spec: &SweepSpec, base: &Config) -> Result<Self, SweepError> {
+        if spec.params.is_empty() {
+            return Err(SweepError::Spec(
+                "a sweep needs at least one [[param]] with a `path` and `values` or a `range`"
+                    .into(),
+            ));
+        }
+        let mut base_value = match Value::try_from(base) {
+            Ok(Value::Table(t)) => t,
+            _ => unreachable!("a configuration serialises to a table"),
+        };
+        let mut set_paths = Vec::new();
+        flatten(&spec.set, "", &mut set_paths);
+        for (path, value) in &set_paths {
+            check_path(path, value)?;
+            apply(&mut base_value, path, value.clone())?;
+        }
+        let base: Config = Value::Table(base_value.clone())
+            .try_into()
+            .map_err(|e: toml::de::Error| SweepError::Spec(format!("[set]: {}", e.message())))?;
+        base.validate()
+            .map_err(|e| SweepError::Spec(format!("[set]: {e}")))?;
+
+        let mut params = Vec::with_capacity(spec.params.len());
+        for p in &spec.params {
+            if params.iter().any(|q: &Param| q.path == p.path) {
+                return Err(SweepError::Spec(format!("`{}` is swept twice", p.path)));
+            }
+            if set_paths.iter().any(|(s, _)| *s == p.path) {
+                return Err(SweepError::Spec(format!(
+                    "`{}` is both in [set] and swept",
+                    p.path
+                )));
+            }
+            let values = match (&p.values, &p.range) {
+                (Some(v), None) => v.clone(),
+                (None, Some(r)) => expand(&p.path, r)?,
+                _ => {
+                    return Err(SweepError::Spec(format!(
+                        "[[param]] `{}`: give exactly one of `values = [...]` and `range = {{ from, to, steps }}`",
+                        p.path
+                    )));
+                }
+            };
+            if values.is_empty() {
+                return Err(SweepError::Spec(format!(
+                    "[[param]] `{}`: `values` is empty",
+                    p.path
+                )));
+            }
+            for v in &values {
+                check_path(&p.path, v)?;
+            }
+            params.push(Param {
+                path: p.path.clone(),
+                values,
+            });
+        }
+        let len = params.iter().try_fold(1usize, |n, p| {
+            n.checked_mul(p.values.len())
+                .filter(|&n| n <= MAX_GRID_POINTS)
+        });
+        let len = len.ok_or_else(|| {
+            SweepError::Spec(format!(
+                "the grid has more than {MAX_GRID_POINTS} points: split the sweep"
+            ))
+        })?;
+        Ok(Self {
+            base,
+            base_value,
+            params,
+            specs: spec.params.clone(),
+            len,
+        })
+    }
+
+    /// The base configuration with `[set]` applied.
+    pub fn base(&self) -> &Config {
+        &self.base
+    }
+
+    /// The swept parameters, outermost first.
+    pub fn params(&self) -> &[Param] {
+        &self.params
+    }
+
+    /// The number of grid points.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether the grid is empty (never, for a checked sweep).
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The value of each parameter at grid point `index` (row-major, the last parameter
+    /// fastest).
+    ///
+    /// # Panics
+    /// If `index >= self.len()`.
+    pub fn point(&self, index: usize) -> Vec<&Value> {
+        assert!(
+            index < self.len,
+            "grid index {index} out of 0..{}",
+            self.len
+        );
+        let mut rest = index;
+        let mut out = vec![&self.params[0].values[0]; self.params.len()];
+        for (k, p) in self.params.iter().enumerate().rev() {
+            out[k] = &p.values[rest % p.values.len()];
+            rest /= p.values.len();
+        }
+        out
+    }
+
+    /// `path = value, ...` of grid point `index`.
+    pub fn describe(&self, index: usize) -> String {
+        let point = self.point(index);
+        self.params
+            .iter()
+            .zip(point)
+            .map(|(p, v)| format!("{} = {}", p.path, format_value(v)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    /// The configuration of grid point `index`, validated.
+    ///
+    /// # Panics
+    /// If `index >= self.len()`.
+    pub fn config(&self, index: usize) -> Result<Config, SweepError> {
+        let mut table = self.base_value.clone();
+        for (p, v) in self.params.iter().zip(self.point(index)) {
+            apply(&mut table, &p.path, v.clone())?;
+        }
+        let invalid = |error| SweepError::InvalidPoint {
+            index,
+            point: self.describe(index),
+            error,
+        };
+        let config: Config = Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| invalid(ConfigError::Parse(e.message().to_string())))?;
+        config.validate().map_err(invalid)?;
+        Ok(config)
+    }
+
+    /// The resolved sweep: the base written out in full as `[config]`, `[set]` folded into
+    /// it, the parameters as written.
+    pub fn resolved(&self) -> SweepSpec {
+        SweepSpec {
+            base: None,
+            preset: None,
+            set: Table::new(),
+            params: self.specs.clone(),
+            config: Some(self.base_value.clone()),
+        }
+    }
+
+    /// The text of the resolved `sweep.toml` ([`Sweep::resolved`]).
+    pub fn resolved_toml(&self) -> String {
+        let body = toml::to_string(&self.resolved()).expect("a sweep always serialises");
+        format!("{RESOLVED_COMMENT}{body}")
+    }
+
+    /// The column names of `sweep.csv`: `index`, the parameter paths, `status`, the
+    /// [`METRICS`] and `error`.
+    pub fn columns(&self) -> Vec<String> {
+        let mut cols = vec!["index".to_string()];
+        cols.extend(self.params.iter().map(|p| p.path.clone()));
+        cols.push("status".into());
+        cols.extend(METRICS.iter().map(|m| m.to_string()));
+        cols.push("error".into());
+        cols
+    }
+
+    /// The header line of `sweep.csv` (without the line end).
+    pub fn csv_header(&self) -> String {
+        csv_line(&self.columns())
+    }
+
+    /// The `sweep.csv` line of `row` (without the line end).
+    ///
+    /// # Panics
+    /// If `row.index >= self.len()`.
+    pub fn csv_row(&self, row: &Row) -> String {
+        let mut cells = vec![row.index.to_string()];
+        cells.extend(self.point(row.index).into_iter().map(format_value));
+        cells.push(if row.error.is_none() { "ok" } else { "error" }.into());
+        let m = &row.metrics;
+        let f = |x: Option<f64>| x.map_or(String::new(), format_f64);
+        let u = |x: Option<usize>| x.map_or(String::new(), |n| n.to_string());
+        cells.extend([
+            f(m.settle_time_s),
+            f(m.final_distance_m),
+            f(m.max_deviation_m),
+            f(m.rms_deviation_m),
+            f(m.phi_bar_deg),
+            f(m.theta_bar_deg),
+            u(m.saturated_steps),
+            f(m.peak_theta_deg),
+            f(m.peak_phi_deg),
+            u(m.steps),
+        ]);
+        cells.push(
+            row.error
+                .as_deref()
+                .map_or(String::new(), |e| e.replace(['\n', '\r'], " ")),
+        );
+        csv_line(&cells)
+    }
+
+    /// The text of `sweep.csv`: the header and `rows` (lines from [`Sweep::csv_row`]) in
+    /// index order, each line ended by `\n`.
+    pub fn csv_text(&self, rows: &BTreeMap<usize, String>) -> String {
+        let mut text = self.csv_header();
+        text.push('\n');
+        for line in rows.values() {
+            text.push_str(line);
+            text.push('\n');
+        }
+        text
+    }
+
+    /// The rows of a `sweep.csv` written for this sweep, by grid index. A last line
+    /// without its line end (a write cut short) is dropped; the second value says whether
+    /// one was.
+    ///
+    /// # Errors
+    /// [`SweepError::Csv`] when the header is not this sweep's, a row is malformed or an
+    /// index is out of the grid or given twice with different contents.
+    pub fn parse_csv(&self, text: &str) -> Result<(BTreeMap<usize, String>, bool), SweepError> {
+        let header = self.csv_header();
+        let mut lines = text.split_inclusive('\n');
+        let first = lines.next().unwrap_or("");
+        if first.trim_end_matches(['\n', '\r']) != header {
+            return Err(SweepError::Csv(format!(
+                "its header `{}` is not this sweep's `{header}`",
+                first.trim_end_matches(['\n', '\r'])
+            )));
+        }
+        let ncols = self.columns().len();
+        let mut rows = BTreeMap::new();
+        let mut dropped = false;
+        for (k, line) in lines.enumerate() {
+            let Some(line) = line.strip_suffix('\n') else {
+                dropped = true;
+                break;
+            };
+            let bad = |why: String| SweepError::Csv(format!("line {}: {why}", k + 2));
+            let mut rdr = csv::ReaderBuilder::new()
+                .has_headers(false)
+                .from_reader(line.as_bytes());
+            let record = rdr
+                .records()
+                .next()
+                .ok_or_else(|| bad("empty".into()))?
+                .map_err(|e| bad(e.to_string()))?;
+            if record.len() != ncols {
+                return Err(bad(format!(
+                    "{} fields, the header has {ncols}",
+                    record.len()
+                )));
+            }
+            let index: usize = record[0]
+                .parse()
+                .map_err(|_| bad(format!("index `{}` is not a number", &record[0])))?;
+            if index >= self.len {
+                return Err(bad(format!(
+                    "index {index} is outside the grid 0..{}",
+                    self.len
+                )));
+            }
+            if let Some(old) = rows.insert(index, line.to_string())
+                && old != line
+            {
+                return Err(bad(format!(
+                    "index {index} appears twice with different contents"
+                )));
+            }
+        }
+        Ok((rows, dropped))
+    }
+}
+
+/// The metric values of one flight; `None` is an empty cell.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RowMetrics {
+    /// Settle time (s, MODEL.md §6.1); empty if it never settled.
+    pub settle_time_s: Option<f64>,
+    /// Distance from the final state to the destination (m).
+    pub final_distance_m: Option<f64>,
+    /// Tracking: largest distance to the curve (m).
+    pub max_deviation_m: Option<f64>,
+    /// Tracking: root-mean-square distance to the curve (m).
+    pub rms_deviation_m: Option<f64>,
+    /// Hover-trim stroke amplitude φ̄ (degrees).
+    pub phi_bar_deg: Option<f64>,
+    /// Hover-trim stroke angle θ̄ (degrees).
+    pub theta_bar_deg: Option<f64>,
+    /// Steps in which an input limit acted.
+    pub saturated_steps: Option<usize>,
+    /// Largest |θ| applied (degrees).
+    pub peak_theta_deg: Option<f64>,
+    /// Largest |φ| applied (degrees).
+    pub peak_phi_deg: Option<f64>,
+    /// Steps flown.
+    pub steps: Option<usize>,
+}
+
+/// One row of `sweep.csv`: a grid index, its metrics and its error, if any.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// The grid index.
+    pub index: usize,
+    /// The metrics (those known, for a failed flight: the trim of a diverged one).
+    pub metrics: RowMetrics,
+    /// Why the flight failed; `None` for status ok.
+    pub error: Option<String>,
+}
+
+/// A flight of a sweep: its row and, when it was flown, the flight itself.
+#[derive(Debug, Clone)]
+pub struct FlightOutcome {
+    /// The row of `sweep.csv`.
+    pub row: Row,
+    /// The flight (also when it diverged), `None` when it could not start.
+    pub flight: Option<Flight>,
+}
+
+/// Flies grid point `index` with configuration `config`. Every failure (no hover trim,
+/// no stabilising gain, divergence) becomes a row with an error.
+pub fn fly(index: usize, config: &Config) -> FlightOutcome {
+    let mut metrics = RowMetrics::default();
+    let fail = |metrics, e: String, flight| FlightOutcome {
+        row: Row {
+            index,
+            metrics,
+            error: Some(e),
+        },
+        flight,
+    };
+    let setup = match Setup::new(config) {
+        Ok(s) => s,
+        Err(e) => return fail(metrics, e.to_string(), None),
+    };
+    metrics.phi_bar_deg = Some(setup.design.trim.phi.to_degrees());
+    metrics.theta_bar_deg = Some(setup.design.trim.theta.to_degrees());
+    let prepared = (|| {
+        let curve = if setup.config.scenario.kind == "tracking" {
+            Some(setup.curve()?)
+        } else {
+            None
+        };
+        let destination = setup.policy()?.destination();
+        Ok::<_, crate::ScenarioError>((curve, destination, setup.fly()?))
+    })();
+    let (curve, destination, flight) = match prepared {
+        Ok(p) => p,
+        Err(e) => return fail(metrics, e.to_string(), None),
+    };
+    let m = Metrics::new(&flight, destination, curve.as_deref());
+    metrics.steps = Some(m.steps);
+    if let Some(e) = &flight.error {
+        let e = e.to_string();
+        return fail(metrics, e, Some(flight));
+    }
+    let peak = |r: [f64; 2]| (m.steps > 0).then(|| r[0].abs().max(r[1].abs()));
+    metrics.settle_time_s = m.settle_time_s;
+    metrics.final_distance_m = Some(m.final_distance_m);
+    metrics.max_deviation_m = m.deviation.map(|d| d.max_m);
+    metrics.rms_deviation_m = m.deviation.map(|d| d.rms_m);
+    metrics.saturated_steps = Some(m.saturated_steps);
+    metrics.peak_theta_deg = peak(m.theta_deg_range);
+    metrics.peak_phi_deg = peak(m.phi_deg_range);
+    FlightOutcome {
+        row: Row {
+            index,
+            metrics,
+            error: None,
+        },
+        flight: Some(flight),
+    }
+}
+
+/// The `I/N` slice of a grid for sharding: indices with `index % n == i - 1`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// The slice, counted from 1.
+    pub i: usize,
+    /// The number of slices.
+    pub n: usize,
+}
+
+impl Shard {
+    /// Reads `I/N` with 1 ≤ I ≤ N.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        let bad = || format!("`{s}` is not I/N with 1 <= I <= N (e.g. 1/4)");
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let (i, n): (usize, usize) = (
+            i.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if i == 0 || i > n {
+            Err(bad())
+        } else {
+            Ok(Self { i, n })
+        }
+    }
+
+    /// Whether grid index `index` belongs to this shard.
+    pub fn contains(self, index: usize) -> bool {
+        index % self.n == self.i - 1
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.i, self.n)
+    }
+}
+
+/// A value as a `sweep.csv` cell: numbers in Rust's shortest round-trip form, strings
+/// bare, vectors as `[1, 1, 1, 1]`.
+pub fn format_value(v: &Value) -> String {
+    match v {
+        Value::Integer(i) => i.to_string(),
+        Value::Float(f) => format_f64(*f),
+        Value::String(s) => s.clone(),
+        Value::Boolean(b) => b.to_string(),
+        Value::Array(a) => format!(
+            "[{}]",
+            a.iter().map(format_value).collect::<Vec<_>>().join(", ")
+        ),
+        other => other.to_string(),
+    }
+}
+
+/// A float in the shortest form that reads back to the same value (`1e-6`, `0.5`).
+fn format_f64(x: f64) -> String {
+    format!("{x:?}")
+}
+
+fn csv_line(cells: &[String]) -> String {
+    let mut w = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    w.write_record(cells)
+        .expect("writing CSV to memory cannot fail");
+    let mut text = String::from_utf8(w.into_inner().expect("flushing CSV to memory cannot fail"))
+        .expect("UTF-8 cells");
+    text.pop();
+    text
+}
+
+/// The leaves of a nested table as (dotted path, value); quoted keys with dots are split.
+fn flatten(table: &Table, prefix: &str, out: &mut Vec<(String, Value)>) {
+    for (k, v) in table {
+        let path = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        match v {
+            Value::Table(t) => flatten(t, &path, out),
+            other => out.push((path, other.clone())),
+        }
+    }
+}
+
+/// Checks that `path` is a key of the schema that accepts `value`: the value alone, at
+/// its path in an otherwise empty scenario, must deserialise (every other key defaults).
+/// Optional keys absent from a serialised configuration pass.
+fn check_path(path: &str, value: &Value) -> Result<(), SweepError> {
+    let unknown = |message: &str| SweepError::UnknownPath {
+        path: path.into(),
+        message: message.into(),
+    };
+    let segments: Vec<&str> = path.split('.').collect();
+    if segments.iter().any(|s| s.is_empty()) {
+        return Err(unknown(
+            "an empty segment (write section.key, e.g. insect.mass_kg)",
+        ));
+    }
+    if segments.len() < 2 {
+        return Err(unknown(
+            "a key inside a section is needed (section.key, e.g. insect.mass_kg)",
+        ));
+    }
+    if matches!(value, Value::Table(_)) {
+        return Err(SweepError::BadValue {
+            path: path.into(),
+            value: format_value(value),
+            message: "a table: sweep each key by its own dotted path".into(),
+        });
+    }
+    let mut table = Table::new();
+    apply(&mut table, path, value.clone())?;
+    match Value::Table(table).try_into::<Config>() {
+        Ok(_) => Ok(()),
+        Err(e) => {
+            let message = e.message().to_string();
+            if message.contains("unknown field") {
+                Err(unknown(&message))
+            } else {
+                Err(SweepError::BadValue {
+                    path: path.into(),
+                    value: format_value(value),
+                    message,
+                })
+            }
+        }
+    }
+}
+
+/// Sets the key at dotted `path` in `table`, creating missing tables on the way.
+fn apply(table: &mut Table, path: &str, value: Value) -> Result<(), SweepError> {
+    let mut segments: Vec<&str> = path.split('.').collect();
+    let last = segments.pop().expect("split yields at least one segment");
+    let mut t = table;
+    for (k, s) in segments.iter().enumerate() {
+        let entry = t
+            .entry(s.to_string())
+            .or_insert_with(|| Value::Table(Table::new()));
+        t = match entry {
+            Value::Table(inner) => inner,
+            _ => {
+                return Err(SweepError::UnknownPath {
+                    path: path.into(),
+                    message: format!("`{}` is a value, not a section", segments[..=k].join(".")),
+                });
+            }
+        };
+    }
+    t.insert(last.to_string(), value);
+    Ok(())
+}
+
+/// The values of a range, rounded to 15 significant digits (so 1.25e-6 reads as such);
+/// integers when both ends are integers and every value is whole.
+fn expand(path: &str, r: &RangeSpec) -> Result<Vec<Value>, SweepError> {
+    let bad = |why: &str| SweepError::Spec(format!("[[param]] `{path}`: range {why}"));
+    let (from, to) = (r.from.as_f64(), r.to.as_f64());
+    if !(from.is_finite() && to.is_finite()) {
+        return Err(bad("ends must be finite"));
+    }
+    if r.steps == 0 {
+        return Err(bad("steps must be at least 1"));
+    }
+    if r.steps > MAX_GRID_POINTS {
+        return Err(bad(&format!("steps must be at most {MAX_GRID_POINTS}")));
+    }
+    if r.scale == Scale::Log && !(from > 0.0 && to > 0.0) {
+        return Err(bad("with scale = \"log\" needs from > 0 and to > 0"));
+    }
+    let n = r.steps;
+    let raw = (0..n).map(|i| {
+        if i == 0 {
+            return from;
+        }
+        if i == n - 1 {
+            return to;
+        }
+        let t = i as f64 / (n - 1) as f64;
+        match r.scale {
+            Scale::Linear => from + (to - from) * t,
+            Scale::Log => (from.ln() + (to.ln() - from.ln()) * t).exp(),
+        }
+    });
+    let values: Vec<f64> = raw
+        .map(|v| {
+            format!("{v:.14e}")
+                .parse()
+                .expect("a formatted float parses")
+        })
+        .collect();
+    let integers = matches!((r.from, r.to), (Number::Integer(_), Number::Integer(_)))
+        && values.iter().all(|v| v.fract() == 0.0 && v.abs() < 9.0e15);
+    Ok(values
+        .into_iter()
+        .map(|v| {
+            if integers {
+                Value::Integer(v as i64)
+            } else {
+                Value::Float(v)
+            }
+        })
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sweep(text: &str) -> Result<Sweep, SweepError> {
+        let spec = SweepSpec::parse(text)?;
+        let base = match spec.base()? {
+            Base::Preset(p) => crate::presets::load(p).unwrap(),
+            Base::Inline(t) => config_from_table(t).unwrap(),
+            Base::File(_) => panic!("no files in unit tests"),
+        };
+        Sweep::new(&spec, &base)
+    }
+
+    fn floats(p: &Param) -> Vec<f64> {
+        p.values.iter().map(|v| v.as_float().unwrap()).collect()
+    }
+
+    #[test]
+    fn grid_is_row_major_with_the_last_parameter_fastest() {
+        let s = sweep(
+            r#"preset = "paper-point-to-point"
+            [[param]]
+            path = "insect.mass_kg"
+            range = { from = 1e-6, to = 3e-6, steps = 3 }
+            [[param]]
+            path = "control.q_diag"
+            values = [[1, 1, 1, 1], [10, 10, 1, 1]]"#,
+        )
+        .unwrap();
+        assert_eq!(s.len(), 6);
+        assert_eq!(floats(&s.params()[0]), [1e-6, 2e-6, 3e-6]);
+        assert_eq!(
+            s.describe(0),
+            "insect.mass_kg = 1e-6, control.q_diag = [1, 1, 1, 1]"
+        );
+        assert_eq!(
+            s.describe(1),
+            "insect.mass_kg = 1e-6, control.q_diag = [10, 10, 1, 1]"
+        );
+        assert_eq!(
+            s.describe(5),
+            "insect.mass_kg = 3e-6, control.q_diag = [10, 10, 1, 1]"
+        );
+        let c = s.config(3).unwrap();
+        assert_eq!(
+            (c.insect.mass_kg, c.control.q_diag),
+            (2e-6, [10.0, 10.0, 1.0, 1.0])
+        );
+        // Everything else is the base's.
+        assert_eq!(c.wing, s.base().wing);
+        assert_eq!(c.sim.duration_s, Some(10.0));
+    }
+
+    #[test]
+    fn ranges_linear_log_and_integer() {
+        let s = sweep(
+            r#"preset = "paper-point-to-point"
+            [[param]]
+            path = "insect.mass_kg"
+            range = { from = 1e-6, to = 3e-6, steps = 9, scale = "linear" }
+            [[param]]
+            path = "air.density_kg_m3"
+            range = { from = 0.01, to = 100, steps = 5, scale = "log" }
+            [[param]]
+            path = "aero.n_span"
+            range = { from = 10, to = 40, steps = 4 }
+            [[param]]
+            path = "aero.n_tau"
+            range = { from = 16, to = 256, steps = 5, scale = "log" }"#,
+        )
+        .unwrap();
+        assert_eq!(
+            floats(&s.params()[0]),
+            [
+                1e-6, 1.25e-6, 1.5e-6, 1.75e-6, 2e-6, 2.25e-6, 2.5e-6, 2.75e-6, 3e-6
+            ]
+        );
+        assert_eq!(floats(&s.params()[1]), [0.01, 0.1, 1.0, 10.0, 100.0]);
+        assert_eq!(s.params()[2].values, [10, 20, 30, 40].map(Value::Integer));
+        assert_eq!(
+            s.params()[3].values,
+            [16, 32, 64, 128, 256].map(Value::Integer)
+        );
+        assert_eq!(s.len(), 9 * 5 * 4 * 5);
+        assert_eq!(s.config(s.len() - 1).unwrap().aero.n_tau, 256);
+    }
+
+    #[test]
+    fn single_step_range_is_its_start() {
+        let s = sweep("preset = \"paper-point-to-point\"\n[[param]]\npath = \"insect.mass_kg\"\nrange = { from = 2e-6, to = 5e-6, steps = 1 }").unwrap();
+        assert_eq!(floats(&s.params()[0]), [2e-6]);
+    }
+
+    fn err(text: &str) -> String {
+        sweep(text).unwrap_err().to_string()
+    }
+
+    const P2P: &str = "preset = \"paper-point-to-point\"\n";
+
+    #[test]
+    fn unknown_paths_are_errors_naming_the_path() {
+        for path in [
+            "insect.mass",
+            "insekt.mass_kg",
+            "insect.mass_kg.x",
+            "insect",
+            "control.q_diag[0]",
+            "insect..mass_kg",
+        ] {
+            let e = err(&format!(
+                "{P2P}[[param]]\npath = \"{path}\"\nvalues = [1.0]"
+            ));
+            assert!(e.contains(&format!("`{path}`")), "{path}: {e}");
+        }
+        let e = err(&format!(
+            "{P2P}[[param]]\npath = \"insect.mass\"\nvalues = [1.0]"
+        ));
+        assert!(e.starts_with("unknown config path `insect.mass`"), "{e}");
+    }
+
+    #[test]
+    fn wrong_types_are_errors_naming_the_path() {
+        for (path, value) in [
+            ("insect.mass_kg", "\"heavy\""),
+            ("control.q_diag", "[1, 1, 1]"),
+            ("control.q_diag", "1.0"),
+            ("scenario.target", "[[1, 1]]"),
+            ("aero.n_span", "20.5"),
+            ("insect.mass_kg", "{ value = 1 }"),
+        ] {
+            let e = err(&format!(
+                "{P2P}[[param]]\npath = \"{path}\"\nvalues = [{value}]"
+            ));
+            assert!(
+                e.starts_with("invalid value") && e.contains(&format!("`{path}`")),
+                "{path}: {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn optional_keys_absent_from_the_base_can_be_swept() {
+        let s = sweep(&format!(
+            "{P2P}[[param]]\npath = \"insect.body_radius_m\"\nvalues = [1e-3, 2e-3]\n\
+             [[param]]\npath = \"control.q\"\nvalues = [[[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]]\n\
+             [[param]]\npath = \"scenario.points\"\nvalues = [[[0, 0], [1, 1]]]\n\
+             [[param]]\npath = \"wing.planform_table\"\nvalues = [[[0.0, 0.1], [1.0, 0.3]]]"
+        ))
+        .unwrap();
+        let c = s.config(1).unwrap();
+        assert_eq!(c.insect.body_radius_m, Some(2e-3));
+        assert!(
+            c.control.q.is_some() && c.scenario.points.is_some() && c.wing.planform_table.is_some()
+        );
+    }
+
+    #[test]
+    fn invalid_grid_points_are_errors_before_any_flight() {
+        let e = err(&format!(
+            "{P2P}[[param]]\npath = \"insect.mass_kg\"\nvalues = [1e-6, -1e-6]"
+        ));
+        assert!(
+            e.starts_with(
+                "grid point 1 (insect.mass_kg = -1e-6): invalid value for `insect.mass_kg`"
+            ),
+            "{e}"
+        );
+        let e = err(&format!(
+            "{P2P}[[param]]\npath = \"wing.feathering_amplitude_deg\"\nvalues = [45, 95]"
+        ));
+        assert!(e.contains("`wing.feathering_amplitude_deg`"), "{e}");
+    }
+
+    #[test]
+    fn malformed_sweeps_are_errors() {
+        assert!(
+            err("[[param]]\npath = \"insect.mass_kg\"\nvalues = [1e-6]")
+                .contains("exactly one base")
+        );
+        assert!(
+            err(&format!(
+                "{P2P}base = \"x.toml\"\n[[param]]\npath = \"insect.mass_kg\"\nvalues = [1e-6]"
+            ))
+            .contains("exactly one base")
+        );
+        assert!(err(P2P).contains("at least one [[param]]"));
+        assert!(
+            err(&format!(
+                "{P2P}[[param]]\npath = \"insect.mass_kg\"\nvalues = []"
+            ))
+            .contains("empty")
+        );
+        assert!(
+            err(&format!("{P2P}[[param]]\npath = \"insect.mass_kg\"")).contains("exactly one of")
+        );
+        assert!(err(&format!("{P2P}[[param]]\npath = \"insect.mass_kg\"\nrange = {{ from = 0, to = 1, steps = 3, scale = \"log\" }}")).contains("log"));
+        assert!(err(&format!("{P2P}[[param]]\npath = \"insect.mass_kg\"\nrange = {{ from = 1, to = 2, steps = 0 }}")).contains("steps"));
+        assert!(err(&format!("{P2P}[[param]]\npath = \"insect.mass_kg\"\nrange = {{ from = 1, to = 2, steps = 2, scael = \"log\" }}")).contains("unknown field"));
+        assert!(
+            err(&format!(
+                "{P2P}[[param]]\npath = \"insect.mass_kg\"\nvalue = [1]"
+            ))
+            .contains("unknown field")
+        );
+        assert!(err(&format!("{P2P}[[param]]\npath = \"insect.mass_kg\"\nvalues = [1e-6]\n[[param]]\npath = \"insect.mass_kg\"\nvalues = [2e-6]")).contains("twice"));
+        assert!(err(&format!("{P2P}[set]\n\"insect.mass_kg\" = 1e-6\n[[param]]\npath = \"insect.mass_kg\"\nvalues = [2e-6]")).contains("both"));
+        let big = format!(
+            "{P2P}[[param]]\npath = \"insect.mass_kg\"\nrange = {{ from = 1e-6, to = 2e-6, steps = 1000 }}\n[[param]]\npath = \"wing.frequency_hz\"\nrange = {{ from = 100, to = 200, steps = 1001 }}"
+        );
+        assert!(err(&big).contains("more than"));
+    }
+
+    #[test]
+    fn set_overrides_the_base_in_nested_or_dotted_form() {
+        for set in [
+            "[set]\n\"sim.duration_s\" = 0.5",
+            "[set.sim]\nduration_s = 0.5",
+            "set.sim.duration_s = 0.5",
+        ] {
+            let s = sweep(&format!(
+                "{P2P}{set}\n[[param]]\npath = \"insect.mass_kg\"\nvalues = [1e-6]"
+            ))
+            .unwrap();
+            assert_eq!(s.config(0).unwrap().sim.duration_s, Some(0.5), "{set}");
+            assert_eq!(s.columns()[1], "insect.mass_kg");
+        }
+        assert!(err(&format!("{P2P}[set]\n\"sim.duration\" = 0.5\n[[param]]\npath = \"insect.mass_kg\"\nvalues = [1e-6]")).contains("`sim.duration`"));
+        assert!(err(&format!("{P2P}[set]\n\"sim.duration_s\" = -1.0\n[[param]]\npath = \"insect.mass_kg\"\nvalues = [1e-6]")).contains("sim.duration_s"));
+    }
+
+    #[test]
+    fn resolved_sweep_reads_back_to_the_same_grid() {
+        let s = sweep(&format!(
+            "{P2P}set.sim.duration_s = 0.5\n[[param]]\npath = \"insect.mass_kg\"\nrange = {{ from = 1e-6, to = 3e-6, steps = 5 }}\n\
+             [[param]]\npath = \"aero.n_span\"\nrange = {{ from = 10, to = 20, steps = 2 }}\n\
+             [[param]]\npath = \"scenario.target\"\nvalues = [[1, 1], [0.5, -0.5]]"
+        ))
+        .unwrap();
+        let text = s.resolved_toml();
+        let back = sweep(&text).unwrap();
+        assert_eq!(back.resolved_toml(), text);
+        assert_eq!(back.params(), s.params());
+        for i in 0..s.len() {
+            assert_eq!(back.config(i).unwrap(), s.config(i).unwrap());
+        }
+        assert_eq!(back.base().sim.duration_s, Some(0.5));
+        // Keys absent from the base stay absent, so their defaults still follow other keys.
+        assert_eq!(back.base().insect.body_radius_m, None);
+    }
+
+    #[test]
+    fn csv_rows_format_and_parse_back() {
+        let s = sweep(&format!(
+            "{P2P}[[param]]\npath = \"insect.mass_kg\"\nvalues = [1e-6, 2e-6]\n[[param]]\npath = \"control.q_diag\"\nvalues = [[1, 1, 1, 1], [10, 10, 1.5, 1]]"
+        ))
+        .unwrap();
+        assert_eq!(
+            s.csv_header(),
+            "index,insect.mass_kg,control.q_diag,status,settle_time_s,final_distance_m,max_deviation_m,rms_deviation_m,\
+             phi_bar_deg,theta_bar_deg,saturated_steps,peak_theta_deg,peak_phi_deg,steps,error"
+        );
+        let ok = Row {
+            index: 1,
+            metrics: RowMetrics {
+                settle_time_s: Some(6.173),
+                final_distance_m: Some(4.295e-4),
+                steps: Some(2020),
+                saturated_steps: Some(0),
+                ..Default::default()
+            },
+            error: None,
+        };
+        let failed = Row {
+            index: 2,
+            metrics: RowMetrics::default(),
+            error: Some("no trim,\nat all".into()),
+        };
+        let (l1, l2) = (s.csv_row(&ok), s.csv_row(&failed));
+        assert_eq!(
+            l1,
+            "1,1e-6,\"[10, 10, 1.5, 1]\",ok,6.173,0.0004295,,,,,0,,,2020,"
+        );
+        assert_eq!(
+            l2,
+            "2,2e-6,\"[1, 1, 1, 1]\",error,,,,,,,,,,,\"no trim, at all\""
+        );
+        let rows: BTreeMap<usize, String> = [(2, l2.clone()), (1, l1.clone())].into();
+        let text = s.csv_text(&rows);
+        assert_eq!(s.parse_csv(&text).unwrap(), (rows.clone(), false));
+        // A last line cut short is dropped.
+        let (cut, dropped) = s.parse_csv(&text[..text.len() - 5]).unwrap();
+        assert!(dropped && cut.len() == 1 && cut[&1] == l1);
+        // Another sweep's file, a malformed row, an index outside the grid.
+        assert!(s.parse_csv("index,x\n").is_err());
+        assert!(s.parse_csv(&format!("{}\n1,2\n", s.csv_header())).is_err());
+        assert!(
+            s.parse_csv(&format!(
+                "{}\n{}\n",
+                s.csv_header(),
+                l1.replacen('1', "9", 1)
+            ))
+            .is_err()
+        );
+    }
+
+    #[test]
+    fn shards_partition_the_grid() {
+        assert_eq!(Shard::parse("2/3"), Ok(Shard { i: 2, n: 3 }));
+        for bad in ["0/3", "4/3", "1", "a/b", "1/0"] {
+            assert!(Shard::parse(bad).is_err(), "{bad}");
+        }
+        let shards: Vec<Shard> = (1..=3).map(|i| Shard { i, n: 3 }).collect();
+        for index in 0..10 {
+            assert_eq!(shards.iter().filter(|s| s.contains(index)).count(), 1);
+        }
+    }
+
+    #[test]
+    fn a_failed_flight_is_a_row_with_its_error() {
+        let mut c = crate::presets::load("paper-point-to-point").unwrap();
+        c.insect.mass_kg = 1e-3; // far too heavy to hover
+        c.sim.duration_s = Some(0.05);
+        let out = fly(7, &c);
+        assert_eq!(out.row.index, 7);
+        assert!(out.row.error.is_some() && out.flight.is_none());
+        c.insect.mass_kg = 2e-6;
+        let out = fly(0, &c);
+        assert_eq!(out.row.error, None);
+        assert_eq!(out.row.metrics.steps, Some(10));
+        assert!(out.row.metrics.peak_phi_deg.unwrap() > 90.0);
+        assert_eq!(out.row.metrics.max_deviation_m, None);
+    }
+
+    #[test]
+    fn shipped_example_sweeps_are_valid() {
+        for text in [
+            include_str!("../../../sweeps/mass.toml"),
+            include_str!("../../../sweeps/weights.toml"),
+        ] {
+            let s = sweep(text).unwrap();
+            assert!(s.len() >= 9);
+        }
+    }
+}
