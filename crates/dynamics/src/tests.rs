@@ -1,5 +1,4 @@
 //! Tests of the body dynamics against exact solutions and of the hover trim.
-#![allow(clippy::float_cmp, reason = "exact values are the property under test")]
 
 use super::*;
 use approx::assert_relative_eq;
