@@ -8,18 +8,24 @@
 //!    of two, so exact), then a scalar ρ (power of two) that equalises ‖Q‖_F and ‖G‖_F —
 //!    i.e. solve the equivalent CARE (D⁻¹AD, ρD⁻¹GD⁻¹, DQD/ρ) whose solution is
 //!    P̃ = DPD/ρ;
-//! 3. real eigen-decomposition of the balanced Hamiltonian (faer `evd_real`); refuse
-//!    eigenvalues with |Re λ| ≤ ε‖H‖_F; orthonormal basis [U₁; U₂] of the n stable
-//!    eigenvectors (real and imaginary parts of complex pairs); P̃ = U₂U₁⁻¹;
+//! 3. real eigen-decomposition of the balanced Hamiltonian (for n ≤ 8 the small-matrix
+//!    Schur kernels of [`crate::small`], eigenvectors only for the stable eigenvalues;
+//!    above, faer `evd_real`); refuse eigenvalues with |Re λ| ≤ ε‖H‖_F; orthonormal basis
+//!    [U₁; U₂] of the n stable eigenvectors (real and imaginary parts of complex pairs);
+//!    P̃ = U₂U₁⁻¹;
 //! 4. Newton–Kleinman refinement in factored form (residual and gain from B and the
 //!    Cholesky factor of R), each Lyapunov equation solved by the Kronecker (n ≤ 8) or
-//!    matrix-sign (n > 8) route of [`crate::sign`], each step accepted only if the
-//!    residual falls;
+//!    matrix-sign (n > 8) route of [`crate::sign`] (in original coordinates if the
+//!    balanced one is refused), each step accepted only if the residual falls;
 //! 5. unscale, compute K, the residual, the closed-loop eigenvalues, and check them.
 //!
 //! If step 3 gives a singular U₁ or step 5 fails, the stable subspace is recomputed
 //! from the matrix sign function of H (Roberts/Byers: [W₁₂; W₂₂ + I] P = −[W₁₁ + I; W₂₁]
 //! in the least-squares sense) and steps 4–5 are repeated.
+//!
+//! Internally matrices are [`Dense`] (plain `Vec` storage) and the small kernels of
+//! [`crate::util`] / [`crate::small`] replace faer's routines below ≈ 16×16, where faer's
+//! per-call cost dominates (docs/lqr.md, "Measured speed").
 
 // `!(x > tol)` is used on purpose throughout: it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -27,13 +33,16 @@
 use faer::diag::Diag;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{self, ComputeEigenvectors};
-use faer::linalg::solvers::{DenseSolveCore, Llt};
 use faer::prelude::*;
-use faer::{Mat, MatRef, Side};
+use faer::{Mat, MatRef};
 
 use crate::LqrError;
 use crate::sign::{lyapunov, matrix_sign};
-use crate::util::{all_finite, asymmetry, norm_1, symmetric_part, symmetrize};
+use crate::small::{self, Schur};
+use crate::util::{
+    Dense, asymmetry, cholesky, cholesky_solve, eigenvalues, frob, inverse, mul, mul_as_faer,
+    norm_1, norm_fro, sym_extreme_eigenvalues, symmetric_part, symmetrize, thin_qr,
+};
 
 const EPS: f64 = f64::EPSILON;
 
@@ -252,7 +261,7 @@ pub fn solve_care_with(
         forward_error_estimate: f64::INFINITY,
     };
 
-    let attempt = |p0: Mat<f64>, source: InitialSolution| {
+    let attempt = |p0: Dense, source: InitialSolution| {
         let mut diag = base.clone();
         diag.initial_solution = source;
         let mut state = State::new(&scaled, &prob, p0);
@@ -267,11 +276,11 @@ pub fn solve_care_with(
         let State {
             ps, ev_s, p, ev_o, ..
         } = state;
-        let estimate = |f: &Mat<f64>| {
+        let estimate = |f: &Dense| {
             // In balanced coordinates (F̃ = D⁻¹FD), where the relative error is closer to
             // an elementwise one.
             let d = &scaled.d;
-            let ft = Mat::from_fn(f.nrows(), f.ncols(), |i, j| f[(i, j)] * d[j] / d[i]);
+            let ft = Dense::from_fn(f.nrows(), f.ncols(), |i, j| f[(i, j)] * d[j] / d[i]);
             forward_error_estimate(&ft, ev_s.res_norm, ev_s.scale, ps.norm_l2())
         };
         assess(&prob, p, ev_o, diag, opts, &estimate)
@@ -342,7 +351,7 @@ pub fn check_care_solution(
     };
     let ev = prob.riccati().eval(&p);
     let (res_norm, scale, p_norm) = (ev.res_norm, ev.scale, p.norm_l2());
-    let estimate = |f: &Mat<f64>| forward_error_estimate(f, res_norm, scale, p_norm);
+    let estimate = |f: &Dense| forward_error_estimate(f, res_norm, scale, p_norm);
     assess(&prob, p, ev, diag, opts, &estimate)
 }
 
@@ -379,24 +388,21 @@ fn check_symmetric(name: &'static str, m: MatRef<'_, f64>, tol: f64) -> Result<(
     Ok(())
 }
 
-fn extreme_eigenvalues(m: &Mat<f64>, name: &str) -> Result<(f64, f64), LqrError> {
-    let ev = m.self_adjoint_eigenvalues(Side::Lower).map_err(|_| {
+fn extreme_eigenvalues(m: &Dense, name: &str) -> Result<(f64, f64), LqrError> {
+    sym_extreme_eigenvalues(m.as_ref()).ok_or_else(|| {
         LqrError::NumericalFailure(format!("the eigenvalues of {name} did not converge"))
-    })?;
-    let min = ev.iter().copied().fold(f64::INFINITY, f64::min);
-    let max = ev.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    Ok((min, max))
+    })
 }
 
 /// Validated data in original coordinates.
 struct Problem {
     n: usize,
-    a: Mat<f64>,
-    b: Mat<f64>,
-    q: Mat<f64>,
-    g: Mat<f64>,
-    /// Cholesky factor of R (`None` when m = 0).
-    llt: Option<Llt<f64>>,
+    a: Dense,
+    b: Dense,
+    q: Dense,
+    g: Dense,
+    /// Lower Cholesky factor of R (`None` when m = 0).
+    llt: Option<Dense>,
     a_norm: f64,
     q_norm: f64,
 }
@@ -452,7 +458,7 @@ impl Problem {
         let rs = symmetric_part(r);
 
         let (g, llt) = if m == 0 {
-            (Mat::<f64>::zeros(n, n), None)
+            (Dense::zeros(n, n), None)
         } else {
             // Decide definiteness on the Jacobi-scaled R (unit diagonal), which is
             // invariant under a scaling of the inputs; report R's own eigenvalues.
@@ -467,16 +473,16 @@ impl Problem {
                 return Err(not_pd());
             }
             let s: Vec<f64> = (0..m).map(|i| rs[(i, i)].sqrt()).collect();
-            let rj = Mat::from_fn(m, m, |i, j| rs[(i, j)] / (s[i] * s[j]));
+            let rj = Dense::from_fn(m, m, |i, j| rs[(i, j)] / (s[i] * s[j]));
             let (jmin, jmax) = extreme_eigenvalues(&rj, "R")?;
             if !(jmin > m as f64 * EPS * jmax) {
                 return Err(not_pd());
             }
-            let llt = rs.llt(Side::Lower).map_err(|_| not_pd())?;
-            let rinv_bt = llt.solve(b.transpose());
-            let mut g = b * &rinv_bt;
-            symmetrize(&mut g);
-            if !all_finite(g.as_ref()) {
+            let llt = cholesky(rs.as_ref()).ok_or_else(not_pd)?;
+            let rinv_bt = cholesky_solve(&llt, b.transpose());
+            let mut g = mul(b, rinv_bt.as_ref());
+            g.symmetrize();
+            if !g.is_all_finite() {
                 return Err(LqrError::NumericalFailure(format!(
                     "G = B R^-1 B^T is not finite (overflow): largest |B| entry {:e}, smallest diagonal entry of R {:e}",
                     b.norm_max(),
@@ -495,10 +501,10 @@ impl Problem {
         }
         Ok(Self {
             n,
-            a_norm: a.norm_l2(),
+            a_norm: frob(a),
             q_norm: qs.norm_l2(),
-            a: a.to_owned(),
-            b: b.to_owned(),
+            a: Dense::from_ref(a),
+            b: Dense::from_ref(b),
             q: qs,
             g,
             llt,
@@ -524,45 +530,45 @@ struct Riccati<'a> {
     a: MatRef<'a, f64>,
     b: MatRef<'a, f64>,
     q: MatRef<'a, f64>,
-    /// Cholesky factor of R (`None` when m = 0).
-    llt: Option<&'a Llt<f64>>,
+    /// Lower Cholesky factor of R (`None` when m = 0).
+    llt: Option<&'a Dense>,
     rho: f64,
 }
 
 /// The residual at some P.
 struct Eval {
     /// Res = AᵀP + PA + Q − PGP (symmetrised).
-    res: Mat<f64>,
+    res: Dense,
     res_norm: f64,
     /// ‖Q‖_F + 2‖A‖_F‖P‖_F + ‖BᵀP‖_F‖K‖_F: the size of the terms as they are
     /// computed; rounding errors in Res are about ε_mach times this.
     scale: f64,
     /// K = ρR⁻¹BᵀP, so that GP = BK.
-    k: Mat<f64>,
+    k: Dense,
     /// BᵀP.
-    v: Mat<f64>,
+    v: Dense,
 }
 
 impl Riccati<'_> {
-    fn eval(&self, p: &Mat<f64>) -> Eval {
+    fn eval(&self, p: &Dense) -> Eval {
         let n = self.a.nrows();
-        let v = self.b.transpose() * p;
+        // Rounded as faer rounds it (see `mul_as_faer`).
+        let v = mul_as_faer(self.b.transpose(), p.as_ref());
         let k = match self.llt {
             Some(llt) => {
-                let mut k = llt.solve(&v);
-                k *= faer::Scale(self.rho);
+                let mut k = cholesky_solve(llt, v.as_ref());
+                k.scale(self.rho);
                 k
             }
-            None => Mat::<f64>::zeros(0, n),
+            None => Dense::zeros(0, n),
         };
-        let pgp = v.transpose() * &k;
-        let pa = p * self.a;
-        let mut res = Mat::from_fn(n, n, |i, j| {
+        let pgp = mul(v.transpose(), k.as_ref());
+        let pa = mul(p.as_ref(), self.a);
+        let mut res = Dense::from_fn(n, n, |i, j| {
             (pa[(i, j)] + pa[(j, i)]) + (self.q[(i, j)] - pgp[(i, j)])
         });
-        symmetrize(&mut res);
-        let scale =
-            self.q.norm_l2() + 2.0 * self.a.norm_l2() * p.norm_l2() + v.norm_l2() * k.norm_l2();
+        res.symmetrize();
+        let scale = frob(self.q) + 2.0 * frob(self.a) * p.norm_l2() + v.norm_l2() * k.norm_l2();
         let res_norm = res.norm_l2();
         Eval {
             res,
@@ -578,8 +584,10 @@ impl Riccati<'_> {
     }
 
     /// A − BK = A − GP.
-    fn closed_loop(&self, k: &Mat<f64>) -> Mat<f64> {
-        self.a - self.b * k
+    fn closed_loop(&self, k: &Dense) -> Dense {
+        let bk = mul(self.b, k.as_ref());
+        let n = self.a.nrows();
+        Dense::from_fn(n, n, |i, j| self.a[(i, j)] - bk[(i, j)])
     }
 }
 
@@ -594,12 +602,11 @@ fn normalized(res_norm: f64, scale: f64) -> f64 {
 
 /// ‖Ω⁻¹(I)‖_F·(‖Res‖_F + ε·scale)/‖P‖_F with Ω(X) = FᵀX + XF, F = A − GP: a first-order
 /// estimate of the relative error of P (all quantities in one set of coordinates).
-fn forward_error_estimate(f: &Mat<f64>, res_norm: f64, scale: f64, p_norm: f64) -> f64 {
+fn forward_error_estimate(f: &Dense, res_norm: f64, scale: f64, p_norm: f64) -> f64 {
     if p_norm == 0.0 {
         return 0.0;
     }
-    let n = f.nrows();
-    let identity = Mat::<f64>::identity(n, n);
+    let identity = Dense::identity(f.nrows());
     match lyapunov(f.as_ref(), identity.as_ref()) {
         Some(x) => {
             let est = x.norm_l2() * (res_norm + EPS * scale) / p_norm;
@@ -615,10 +622,10 @@ fn forward_error_estimate(f: &Mat<f64>, res_norm: f64, scale: f64, p_norm: f64) 
 /// The balanced problem (D⁻¹AD, ρD⁻¹GD⁻¹, DQD/ρ) with solution P̃ = DPD/ρ; its B is
 /// D⁻¹B (and its R is R/ρ, kept as ρ and the factor of R).
 struct Scaled {
-    a: Mat<f64>,
-    b: Mat<f64>,
-    g: Mat<f64>,
-    q: Mat<f64>,
+    a: Dense,
+    b: Dense,
+    g: Dense,
+    q: Dense,
     d: Vec<f64>,
     rho: f64,
 }
@@ -644,7 +651,7 @@ impl Scaled {
                 }
             }
         }
-        let b = Mat::from_fn(n, prob.b.ncols(), |i, j| prob.b[(i, j)] / d[i]);
+        let b = Dense::from_fn(n, prob.b.ncols(), |i, j| prob.b[(i, j)] / d[i]);
         Self { a, b, g, q, d, rho }
     }
 
@@ -665,9 +672,9 @@ impl Scaled {
     }
 
     /// H = [[A, −G], [−Q, −Aᵀ]] of the balanced problem.
-    fn hamiltonian(&self) -> Mat<f64> {
+    fn hamiltonian(&self) -> Dense {
         let n = self.a.nrows();
-        Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        Dense::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
             (true, true) => self.a[(i, j)],
             (true, false) => -self.g[(i, j - n)],
             (false, true) => -self.q[(i - n, j)],
@@ -680,14 +687,14 @@ impl Scaled {
     /// every product computed in balanced coordinates is the exactly scaled product of
     /// the original ones, so this equals `prob.riccati().eval(p)` (barring under- or
     /// overflow).
-    fn unscale_eval(&self, ev: &Eval, prob: &Problem, p: &Mat<f64>) -> Eval {
+    fn unscale_eval(&self, ev: &Eval, prob: &Problem, p: &Dense) -> Eval {
         let d = &self.d;
         let rho = self.rho;
-        let res = Mat::from_fn(ev.res.nrows(), ev.res.ncols(), |i, j| {
+        let res = Dense::from_fn(ev.res.nrows(), ev.res.ncols(), |i, j| {
             rho * (ev.res[(i, j)] / d[i]) / d[j]
         });
-        let k = Mat::from_fn(ev.k.nrows(), ev.k.ncols(), |l, j| ev.k[(l, j)] / d[j]);
-        let v = Mat::from_fn(ev.v.nrows(), ev.v.ncols(), |l, j| rho * ev.v[(l, j)] / d[j]);
+        let k = Dense::from_fn(ev.k.nrows(), ev.k.ncols(), |l, j| ev.k[(l, j)] / d[j]);
+        let v = Dense::from_fn(ev.v.nrows(), ev.v.ncols(), |l, j| rho * ev.v[(l, j)] / d[j]);
         let scale = prob.q_norm + 2.0 * prob.a_norm * p.norm_l2() + v.norm_l2() * k.norm_l2();
         let res_norm = res.norm_l2();
         Eval {
@@ -704,9 +711,9 @@ impl Scaled {
     }
 
     /// P = ρD⁻¹P̃D⁻¹ (exact: powers of two).
-    fn unscale(&self, ps: &Mat<f64>) -> Mat<f64> {
+    fn unscale(&self, ps: &Dense) -> Dense {
         let n = ps.nrows();
-        Mat::from_fn(n, n, |i, j| self.rho * (ps[(i, j)] / self.d[i]) / self.d[j])
+        Dense::from_fn(n, n, |i, j| self.rho * (ps[(i, j)] / self.d[i]) / self.d[j])
     }
 }
 
@@ -715,7 +722,7 @@ impl Scaled {
 /// off-diagonal 1-norms. Row i of H holds row i of A and of G, column i holds column i
 /// of A and of Q; rows/columns n+i mirror them, so one factor per i keeps the
 /// Hamiltonian structure.
-fn symplectic_balance(a: &mut Mat<f64>, g: &mut Mat<f64>, q: &mut Mat<f64>, d: &mut [f64]) {
+fn symplectic_balance(a: &mut Dense, g: &mut Dense, q: &mut Dense, d: &mut [f64]) {
     let n = a.nrows();
     for _sweep in 0..40 {
         let mut changed = false;
@@ -775,47 +782,100 @@ fn symplectic_balance(a: &mut Mat<f64>, g: &mut Mat<f64>, q: &mut Mat<f64>, d: &
 
 struct EigenCandidate {
     /// P̃ = U₂U₁⁻¹ (balanced coordinates), `None` if U₁ is singular.
-    p: Option<Mat<f64>>,
+    p: Option<Dense>,
     u1_condition: f64,
     basis_condition: f64,
     axis_distance: f64,
 }
 
+/// Eigen-decomposition of the Hamiltonian: the small-matrix Schur route of
+/// [`crate::small`] for n ≤ [`small::SMALL_N`] (eigenvectors only for the stable
+/// eigenvalues), faer's `evd_real` above. Both give the eigenvalues in the order of the
+/// real Schur form's diagonal and the eigenvectors packed as `evd_real` packs them.
+enum HamiltonianEvd {
+    Small(Schur),
+    Faer {
+        s_re: Vec<f64>,
+        s_im: Vec<f64>,
+        u: Mat<f64>,
+    },
+}
+
+impl HamiltonianEvd {
+    fn new(h: &Dense) -> Option<Self> {
+        let dim = h.nrows();
+        if dim <= small::MAX_EIG {
+            if !h.is_all_finite() {
+                return None;
+            }
+            return Schur::new(h.as_ref(), true).map(Self::Small);
+        }
+        let mut s_re = Diag::<f64>::zeros(dim);
+        let mut s_im = Diag::<f64>::zeros(dim);
+        let mut u = Mat::<f64>::zeros(dim, dim);
+        let par = Par::Seq;
+        let mut mem = MemBuffer::new(evd::evd_scratch::<f64>(
+            dim,
+            ComputeEigenvectors::No,
+            ComputeEigenvectors::Yes,
+            par,
+            Default::default(),
+        ));
+        evd::evd_real(
+            h.as_ref(),
+            s_re.as_mut(),
+            s_im.as_mut(),
+            None,
+            Some(u.as_mut()),
+            par,
+            MemStack::new(&mut mem),
+            Default::default(),
+        )
+        .ok()?;
+        let col = |d: &Diag<f64>| d.column_vector().iter().copied().collect();
+        Some(Self::Faer {
+            s_re: col(&s_re),
+            s_im: col(&s_im),
+            u,
+        })
+    }
+
+    fn re(&self) -> &[f64] {
+        match self {
+            Self::Small(s) => s.re(),
+            Self::Faer { s_re, .. } => s_re,
+        }
+    }
+
+    fn im(&self) -> &[f64] {
+        match self {
+            Self::Small(s) => s.im(),
+            Self::Faer { s_im, .. } => s_im,
+        }
+    }
+
+    /// The eigenvector columns `cols` (complex pairs with both of their columns).
+    fn vectors(&self, cols: &[usize]) -> Dense {
+        match self {
+            Self::Small(s) => s.eigenvectors(cols),
+            Self::Faer { u, .. } => Dense::from_fn(u.nrows(), cols.len(), |i, k| u[(i, cols[k])]),
+        }
+    }
+}
+
 fn hamiltonian_eigen(
-    h: &Mat<f64>,
+    h: &Dense,
     n: usize,
     hnorm: f64,
     opts: &CareOptions,
 ) -> Result<EigenCandidate, LqrError> {
     let dim = 2 * n;
-    let mut s_re = Diag::<f64>::zeros(dim);
-    let mut s_im = Diag::<f64>::zeros(dim);
-    let mut u = Mat::<f64>::zeros(dim, dim);
-    let par = Par::Seq;
-    let mut mem = MemBuffer::new(evd::evd_scratch::<f64>(
-        dim,
-        ComputeEigenvectors::No,
-        ComputeEigenvectors::Yes,
-        par,
-        Default::default(),
-    ));
-    evd::evd_real(
-        h.as_ref(),
-        s_re.as_mut(),
-        s_im.as_mut(),
-        None,
-        Some(u.as_mut()),
-        par,
-        MemStack::new(&mut mem),
-        Default::default(),
-    )
-    .map_err(|_| {
+    let evd = HamiltonianEvd::new(h).ok_or_else(|| {
         LqrError::NumericalFailure(
             "the eigenvalue iteration did not converge on the Hamiltonian".into(),
         )
     })?;
-    let s_re = s_re.column_vector();
-    let s_im = s_im.column_vector();
+    let (s_re, s_im) = (evd.re(), evd.im());
 
     // Imaginary-axis test.
     let threshold = opts.axis_tolerance * hnorm;
@@ -839,7 +899,7 @@ fn hamiltonian_eigen(
     }
 
     // Real basis of the stable eigenvectors: real eigenvectors, and the real and
-    // imaginary parts (columns j, j+1 of faer's packed output) of complex pairs.
+    // imaginary parts (columns j, j+1 of the packed output) of complex pairs.
     let mut cols = Vec::with_capacity(n);
     let mut j = 0;
     while j < dim {
@@ -858,17 +918,16 @@ fn hamiltonian_eigen(
             cols.len()
         )));
     }
-    let mut v = Mat::from_fn(dim, n, |i, k| u[(i, cols[k])]);
+    let mut v = evd.vectors(&cols);
     for k in 0..n {
-        let nrm = v.col(k).norm_l2();
+        let nrm = norm_fro(v.col(k));
         if nrm > 0.0 {
             for i in 0..dim {
                 v[(i, k)] /= nrm;
             }
         }
     }
-    let qr = v.qr();
-    let rdiag: Vec<f64> = (0..n).map(|k| qr.thin_R()[(k, k)].abs()).collect();
+    let (basis, rdiag) = thin_qr(v.as_ref());
     let rmax = rdiag.iter().copied().fold(0.0, f64::max);
     let rmin = rdiag.iter().copied().fold(f64::INFINITY, f64::min);
     let basis_condition = if rmin > 0.0 {
@@ -876,19 +935,18 @@ fn hamiltonian_eigen(
     } else {
         f64::INFINITY
     };
-    let basis = qr.compute_thin_Q();
     let u1 = basis.subrows(0, n);
     let u2 = basis.subrows(n, n);
-    let u1_inv = u1.partial_piv_lu().inverse();
-    let u1_condition = if all_finite(u1_inv.as_ref()) {
+    let u1_inv = inverse(u1);
+    let u1_condition = if u1_inv.is_all_finite() {
         norm_1(u1) * norm_1(u1_inv.as_ref())
     } else {
         f64::INFINITY
     };
     let p = if u1_condition <= opts.max_u1_condition {
-        let mut p = u2 * &u1_inv;
-        symmetrize(&mut p);
-        all_finite(p.as_ref()).then_some(p)
+        let mut p = mul(u2, u1_inv.as_ref());
+        p.symmetrize();
+        p.is_all_finite().then_some(p)
     } else {
         None
     };
@@ -902,14 +960,15 @@ fn hamiltonian_eigen(
 
 /// P̃ from the sign function W = sign(H): least-squares solution of
 /// [W₁₂; W₂₂ + I] P = −[W₁₁ + I; W₂₁].
-fn sign_candidate(h: &Mat<f64>, n: usize) -> Option<Mat<f64>> {
-    let w = matrix_sign(h)?;
+fn sign_candidate(h: &Dense, n: usize) -> Option<Dense> {
+    let w = matrix_sign(&h.to_mat())?;
     let delta = |i: usize, j: usize| if i == j { 1.0 } else { 0.0 };
     let lhs = Mat::from_fn(2 * n, n, |i, j| w[(i, n + j)] + delta(i, n + j));
     let rhs = Mat::from_fn(2 * n, n, |i, j| -(w[(i, j)] + delta(i, j)));
     let mut p = lhs.col_piv_qr().solve_lstsq(&rhs);
     symmetrize(&mut p);
-    all_finite(p.as_ref()).then_some(p)
+    let p = Dense::from(p);
+    p.is_all_finite().then_some(p)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -918,17 +977,19 @@ fn sign_candidate(h: &Mat<f64>, n: usize) -> Option<Mat<f64>> {
 /// A candidate P in both coordinate systems, with its residuals and merit.
 struct State {
     /// P̃ (balanced coordinates).
-    ps: Mat<f64>,
+    ps: Dense,
     ev_s: Eval,
     /// P (original coordinates).
-    p: Mat<f64>,
+    p: Dense,
     ev_o: Eval,
     /// max of the normalised residuals in both coordinates (NaN mapped to ∞).
     merit: f64,
 }
 
 impl State {
-    fn new(s: &Scaled, prob: &Problem, ps: Mat<f64>) -> Self {
+    /// The state at P̃ = `ps` (a [`Dense`] or a faer `Mat`).
+    fn new(s: &Scaled, prob: &Problem, ps: impl Into<Dense>) -> Self {
+        let ps = ps.into();
         let ev_s = s.riccati(prob).eval(&ps);
         let p = s.unscale(&ps);
         let ev_o = s.unscale_eval(&ev_s, prob, &p);
@@ -949,13 +1010,20 @@ impl State {
     }
 }
 
+/// Merit below which an accepted Newton step that gains less than a factor 2 ends the
+/// refinement (4ε_mach: a normalised residual below 1e-15).
+const STAGNATION_LEVEL: f64 = 4.0 * EPS;
+
 /// Newton–Kleinman on the balanced problem: solve FᵀΔ + ΔF = −Res(P) with F = A − GP,
 /// P ← P + tΔ (t = 1, or the Benner–Byers exact line search if the full step does not
 /// help). The merit of a P is the larger of its normalised residuals in the balanced and
 /// in the original coordinates (the latter is what is reported, the former weighs all
 /// entries of a badly scaled problem fairly); a step is accepted only if the merit falls.
-/// Stops at the rounding level (merit ≤ ε_mach), at the first rejected step, or after
-/// `max_steps`. Returns the final state and the numbers of accepted and rejected steps.
+/// Stops at the rounding level (merit ≤ ε_mach, or an accepted step that gained less than
+/// a factor 2 below [`STAGNATION_LEVEL`]), at the first rejected step, or after
+/// `max_steps`. The Lyapunov equation is solved in balanced coordinates, or in original
+/// ones if that is refused ([`original_newton_step`]). Returns the final state and the
+/// numbers of accepted and rejected steps.
 fn refine(s: &Scaled, prob: &Problem, start: State, max_steps: usize) -> (State, usize, usize) {
     let r = s.riccati(prob);
     let mut cur = start;
@@ -966,29 +1034,38 @@ fn refine(s: &Scaled, prob: &Problem, start: State, max_steps: usize) -> (State,
             break;
         }
         let f = r.closed_loop(&cur.ev_s.k);
-        let Some(dp) = lyapunov(f.as_ref(), cur.ev_s.res.as_ref()) else {
+        let Some(dp) = lyapunov(f.as_ref(), cur.ev_s.res.as_ref())
+            .or_else(|| original_newton_step(s, prob, &cur))
+        else {
             rejected += 1;
             break;
         };
         let try_step = |t: f64| {
             let p = &cur.ps;
-            let mut cand = Mat::from_fn(p.nrows(), p.ncols(), |i, j| p[(i, j)] + t * dp[(i, j)]);
-            symmetrize(&mut cand);
+            let mut cand = Dense::from_fn(p.nrows(), p.ncols(), |i, j| p[(i, j)] + t * dp[(i, j)]);
+            cand.symmetrize();
             State::new(s, prob, cand)
         };
         let mut cand = try_step(1.0);
         if !(cand.merit < cur.merit) {
             // Exact line search: Res(P + tΔ) ≈ (1 − t)Res(P) − t²ΔGΔ.
             let dk = r.eval(&dp).k;
-            let v = (r.b.transpose() * &dp).transpose() * &dk;
+            let v = mul(mul(r.b.transpose(), dp.as_ref()).transpose(), dk.as_ref());
             let t = line_search(&cur.ev_s.res, &v);
             if (t - 1.0).abs() > 1e-3 && t > 0.0 {
                 cand = try_step(t);
             }
         }
         if cand.merit < cur.merit {
+            // At the rounding level the merit only fluctuates: a step that gains less than
+            // a factor 2 there will not be followed by a useful one (each costs a
+            // Lyapunov solve, O(n³) with a large constant for n > 8).
+            let stagnated = cand.merit > 0.5 * cur.merit && cand.merit <= STAGNATION_LEVEL;
             cur = cand;
             accepted += 1;
+            if stagnated {
+                break;
+            }
         } else {
             rejected += 1;
             break;
@@ -997,16 +1074,36 @@ fn refine(s: &Scaled, prob: &Problem, start: State, max_steps: usize) -> (State,
     (cur, accepted, rejected)
 }
 
-/// argmin over t ∈ (0, 2] of ‖(1 − t)R − t²V‖_F² (a quartic), by a grid search.
-fn line_search(r: &Mat<f64>, v: &Mat<f64>) -> f64 {
-    let alpha = r.squared_norm_l2();
-    let beta = v.squared_norm_l2();
-    let mut gamma = 0.0;
-    for j in 0..r.ncols() {
-        for i in 0..r.nrows() {
-            gamma += r[(i, j)] * v[(i, j)];
-        }
+/// The Newton step solved in original coordinates, FᵀΔ + ΔF = −Res(P) with F = A − BK,
+/// and returned in balanced ones (Δ̃ = DΔD/ρ, exact). Used when the balanced Lyapunov
+/// equation is refused: the balancing equalises the Hamiltonian, not the closed loop, and
+/// a state it cannot weigh (one with no coupling in its row, e.g. an uncontrollable mode)
+/// keeps dᵢ = 1 while the others move by orders of magnitude, which can leave F̃ far worse
+/// scaled than F (Kronecker pivots spread beyond 1/ε).
+fn original_newton_step(s: &Scaled, prob: &Problem, cur: &State) -> Option<Dense> {
+    if s.d.iter().all(|&d| d == 1.0) && s.rho == 1.0 {
+        return None;
     }
+    let f = prob.riccati().closed_loop(&cur.ev_o.k);
+    let dp = lyapunov(f.as_ref(), cur.ev_o.res.as_ref())?;
+    let n = dp.nrows();
+    Some(Dense::from_fn(n, n, |i, j| {
+        s.d[i] * dp[(i, j)] * s.d[j] / s.rho
+    }))
+}
+
+/// argmin over t ∈ (0, 2] of ‖(1 − t)R − t²V‖_F² (a quartic), by a grid search.
+fn line_search(r: &Dense, v: &Dense) -> f64 {
+    let dot = |x: &Dense, y: &Dense| -> f64 {
+        x.as_slice()
+            .iter()
+            .zip(y.as_slice())
+            .map(|(a, b)| a * b)
+            .sum()
+    };
+    let alpha = dot(r, r);
+    let beta = dot(v, v);
+    let gamma = dot(r, v);
     let f = |t: f64| {
         let s = 1.0 - t;
         alpha * s * s - 2.0 * gamma * s * t * t + beta * t.powi(4)
@@ -1030,13 +1127,13 @@ fn line_search(r: &Mat<f64>, v: &Mat<f64>) -> f64 {
 /// (if asked) the forward error estimate computed by `estimate` from A − BK.
 fn assess(
     prob: &Problem,
-    p: Mat<f64>,
+    p: Dense,
     ev: Eval,
     mut diag: CareDiagnostics,
     opts: &CareOptions,
-    estimate: &dyn Fn(&Mat<f64>) -> f64,
+    estimate: &dyn Fn(&Dense) -> f64,
 ) -> Result<CareSolution, LqrError> {
-    if !all_finite(p.as_ref()) {
+    if !p.is_all_finite() {
         return Err(LqrError::NumericalFailure(
             "the computed P is not finite".into(),
         ));
@@ -1052,15 +1149,14 @@ fn assess(
     }
     let k = ev.k;
     let f = prob.riccati().closed_loop(&k);
-    if !all_finite(k.as_ref()) || !all_finite(f.as_ref()) {
+    if !k.is_all_finite() || !f.is_all_finite() {
         return Err(LqrError::NumericalFailure(
             "the gain K is not finite".into(),
         ));
     }
-    let lambda = f.eigenvalues().map_err(|_| {
+    let mut eigenvalues = eigenvalues(f.as_ref()).ok_or_else(|| {
         LqrError::NumericalFailure("the eigenvalue iteration did not converge on A - BK".into())
     })?;
-    let mut eigenvalues: Vec<[f64; 2]> = lambda.iter().map(|z| [z.re, z.im]).collect();
     eigenvalues.sort_by(|x, y| x[0].total_cmp(&y[0]).then(x[1].total_cmp(&y[1])));
     let rightmost = eigenvalues
         .iter()
@@ -1079,8 +1175,8 @@ fn assess(
         diag.forward_error_estimate = estimate(&f);
     }
     Ok(CareSolution {
-        p,
-        k,
+        p: p.to_mat(),
+        k: k.to_mat(),
         residual,
         closed_loop_eigenvalues: eigenvalues,
         diagnostics: diag,

@@ -38,6 +38,9 @@
 //! and the Cholesky factor of R, never from G), which keeps the digits of nearly
 //! uncontrollable directions. Every returned solution is checked: finite, normalised
 //! residual ≤ [`CareOptions::residual_tolerance`], A − BK stable.
+//! For n ≤ 8 everything runs on the crate's own small-matrix kernels (real Schur form by
+//! Francis QR, Jacobi, LU, QR), where faer's per-call costs would dominate: the 4-state
+//! hover problem takes ≈ 12 µs.
 //! `docs/lqr.md` has the details, the limits and the measured accuracy and speed
 //! (including a comparison with SciPy).
 //!
@@ -62,6 +65,7 @@ mod care;
 mod error;
 mod linearize;
 mod sign;
+mod small;
 mod util;
 
 pub use care::{

@@ -1,9 +1,9 @@
 //! Lyapunov solves and matrix sign function iterations (inverses, products and LU only:
 //! faer 0.24 has no public real Schur form, so no Bartels–Stewart).
 //!
-//! * [`lyapunov`]: AᵀX + XA + C = 0, by [`lyapunov_kronecker`] for n ≤ 8 and by
+//! * [`lyapunov`]: AᵀX + XA + C = 0, by [`kronecker`] for n ≤ 8 and by
 //!   [`lyapunov_sign`] above.
-//! * [`lyapunov_kronecker`]: the n(n+1)/2 symmetric unknowns as one dense linear system,
+//! * [`kronecker`]: the n(n+1)/2 symmetric unknowns as one dense linear system,
 //!   LU with partial pivoting (O(n⁶), cheap for tiny n; needs only λᵢ + λⱼ ≠ 0).
 //! * [`matrix_sign`]: scaled Newton iteration Z ← ½(μZ + μ⁻¹Z⁻¹) → sign(Z), used as the
 //!   fallback for the stable invariant subspace of the Hamiltonian.
@@ -18,19 +18,19 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use faer::Mat;
-use faer::linalg::solvers::DenseSolveCore;
 use faer::prelude::*;
 
-use crate::util::{all_finite, symmetrize};
+use crate::small::{self, Lu};
+use crate::util::{Dense, all_finite, symmetrize, zeros};
 
 const MAX_ITER: usize = 100;
 /// Relative change below which the norm scaling is switched off.
 const SCALING_OFF: f64 = 1e-2;
 
-/// Inverse through faer's partial-pivoting LU; `None` if it is not finite.
+/// Inverse through a partial-pivoting LU; `None` if it is not finite.
 fn inverse(z: &Mat<f64>) -> Option<Mat<f64>> {
-    let inv = z.partial_piv_lu().inverse();
-    all_finite(inv.as_ref()).then_some(inv)
+    let inv = crate::util::inverse(z.as_ref());
+    inv.is_all_finite().then(|| inv.to_mat())
 }
 
 /// Convergence bookkeeping shared by both iterations.
@@ -102,54 +102,56 @@ pub(crate) fn matrix_sign(z: &Mat<f64>) -> Option<Mat<f64>> {
     None
 }
 
-/// Largest n solved by the Kronecker route.
-const KRONECKER_MAX: usize = 8;
+/// Largest n solved by the Kronecker route (n(n+1)/2 = 36 unknowns).
+const KRONECKER_MAX: usize = small::SMALL_N;
 
 /// Solves AᵀX + XA + C = 0 for symmetric C and stable A; `None` on failure.
-pub(crate) fn lyapunov(a: MatRef<'_, f64>, c: MatRef<'_, f64>) -> Option<Mat<f64>> {
+pub(crate) fn lyapunov(a: MatRef<'_, f64>, c: MatRef<'_, f64>) -> Option<Dense> {
     if a.nrows() <= KRONECKER_MAX {
-        lyapunov_kronecker(a, c)
+        kronecker(a, c)
     } else {
-        lyapunov_sign(a, c)
+        lyapunov_sign(a, c).map(Dense::from)
     }
+}
+
+/// [`kronecker`] as a faer matrix (for the tests comparing the two routes).
+#[cfg(test)]
+pub(crate) fn lyapunov_kronecker(a: MatRef<'_, f64>, c: MatRef<'_, f64>) -> Option<Mat<f64>> {
+    kronecker(a, c).map(|x| x.to_mat())
 }
 
 /// AᵀX + XA + C = 0 as a dense system in the unknowns X_ij, i ≤ j. `None` if the system is
 /// singular to working precision (λᵢ + λⱼ ≈ 0 for eigenvalues of A).
-pub(crate) fn lyapunov_kronecker(a: MatRef<'_, f64>, c: MatRef<'_, f64>) -> Option<Mat<f64>> {
+fn kronecker(a: MatRef<'_, f64>, c: MatRef<'_, f64>) -> Option<Dense> {
     let n = a.nrows();
     let idx = |i: usize, j: usize| {
         let (i, j) = if i <= j { (i, j) } else { (j, i) };
         j * (j + 1) / 2 + i
     };
     let dim = n * (n + 1) / 2;
-    let mut m = Mat::<f64>::zeros(dim, dim);
-    let mut rhs = Mat::<f64>::zeros(dim, 1);
+    assert!(n <= KRONECKER_MAX);
+    let mut rhs = zeros(dim);
+    let mut m = zeros(dim * dim);
     for j in 0..n {
         for i in 0..=j {
             let row = idx(i, j);
             // (AᵀX)_ij = Σ_k A_ki X_kj,  (XA)_ij = Σ_k X_ik A_kj.
             for k in 0..n {
-                m[(row, idx(k, j))] += a[(k, i)];
-                m[(row, idx(i, k))] += a[(k, j)];
+                m[row + idx(k, j) * dim] += a[(k, i)];
+                m[row + idx(i, k) * dim] += a[(k, j)];
             }
-            rhs[(row, 0)] = -c[(i, j)];
+            rhs[row] = -c[(i, j)];
         }
     }
-    let lu = m.partial_piv_lu();
+    let lu = Lu::from_col_major(dim, m);
     // Reject a numerically singular system: the pivots of U must not collapse.
-    let u = lu.U();
-    let (mut umax, mut umin) = (0.0f64, f64::INFINITY);
-    for k in 0..dim {
-        umax = umax.max(u[(k, k)].abs());
-        umin = umin.min(u[(k, k)].abs());
-    }
+    let (umin, umax) = lu.pivot_range();
     if !(umin > dim as f64 * f64::EPSILON * umax) {
         return None;
     }
-    let sol = lu.solve(&rhs);
-    let x = Mat::from_fn(n, n, |i, j| sol[(idx(i, j), 0)]);
-    all_finite(x.as_ref()).then_some(x)
+    lu.solve_in_place(&mut rhs);
+    let x = Dense::from_fn(n, n, |i, j| rhs[idx(i, j)]);
+    x.is_all_finite().then_some(x)
 }
 
 /// Solves AᵀX + XA + C = 0 for symmetric C and stable A (all eigenvalues in the open left
