@@ -48,7 +48,10 @@ impl Controller for Pd {
     fn command(&self, s: &State, target: Vector2<f64>) -> Command {
         let theta = self.theta_bar + 0.8 * (target.x - s[0]) - 0.6 * s[2];
         let phi = self.phi_bar + 0.8 * (target.y - s[1]) - 0.6 * s[3];
-        Command { input: Input { theta, phi }, saturated: false }
+        Command {
+            input: Input { theta, phi },
+            saturated: false,
+        }
     }
 }
 
@@ -56,7 +59,8 @@ fn report(name: &str, m: &Metrics) {
     println!(
         "{name:<28} final distance {:.2e} m, settle time {}, theta in [{:.1}, {:.1}] deg, phi in [{:.1}, {:.1}] deg",
         m.final_distance_m,
-        m.settle_time_s.map_or("none".into(), |t| format!("{t:.2} s")),
+        m.settle_time_s
+            .map_or("none".into(), |t| format!("{t:.2} s")),
         m.theta_deg_range[0],
         m.theta_deg_range[1],
         m.phi_deg_range[0],
@@ -73,14 +77,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // The paper's layers, for comparison.
     let paper = Setup::new(&config)?;
     let flight = paper.fly()?;
-    report("paper (sine stroke, LQR)", &Metrics::new(&flight, target, None));
+    report(
+        "paper (sine stroke, LQR)",
+        &Metrics::new(&flight, target, None),
+    );
 
     // 1. Another wing-beat waveform: a new insect, its own trim and LQR gain.
-    let kin = FlatStroke { frequency: config.wing.frequency_hz, alpha0: config.wing.feathering_amplitude_deg.to_radians() };
-    let wing = BladeElement::new(&kin, build::planform(&config)?.as_ref(), build::aero_params(&config), config.aero.n_tau)?;
+    let kin = FlatStroke {
+        frequency: config.wing.frequency_hz,
+        alpha0: config.wing.feathering_amplitude_deg.to_radians(),
+    };
+    let wing = BladeElement::new(
+        &kin,
+        build::planform(&config)?.as_ref(),
+        build::aero_params(&config),
+        config.aero.n_tau,
+    )?;
     let insect = Insect::new(Box::new(wing), build::body(&config))?;
     let design = hover::design(&config, &insect)?;
-    println!("flat stroke: hover trim phi_bar = {:.2} deg (sine: {:.2} deg)", design.trim.phi.to_degrees(), paper.design.trim.phi.to_degrees());
+    println!(
+        "flat stroke: hover trim phi_bar = {:.2} deg (sine: {:.2} deg)",
+        design.trim.phi.to_degrees(),
+        paper.design.trim.phi.to_degrees()
+    );
     let lqr = vinsect_scenario::control::LqrController {
         theta_bar: design.trim.theta,
         phi_bar: design.trim.phi,
@@ -89,12 +108,30 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let mut policy = FixedTarget(target);
     let start = State::zeros();
-    let flight = vinsect_scenario::sim::fly(&insect, paper.integrator.as_ref(), &lqr, &mut policy, start, dt, steps, None);
-    report("flat stroke, LQR", &Metrics::new(&flight, policy.destination(), None));
+    let flight = vinsect_scenario::sim::fly(
+        &insect,
+        paper.integrator.as_ref(),
+        &lqr,
+        &mut policy,
+        start,
+        dt,
+        steps,
+        None,
+    );
+    report(
+        "flat stroke, LQR",
+        &Metrics::new(&flight, policy.destination(), None),
+    );
 
     // 2. Another controller on the paper's insect.
-    let pd = Pd { theta_bar: paper.design.trim.theta, phi_bar: paper.design.trim.phi };
+    let pd = Pd {
+        theta_bar: paper.design.trim.theta,
+        phi_bar: paper.design.trim.phi,
+    };
     let flight = paper.fly_with(&pd, &mut FixedTarget(target));
-    report("paper insect, PD controller", &Metrics::new(&flight, target, None));
+    report(
+        "paper insect, PD controller",
+        &Metrics::new(&flight, target, None),
+    );
     Ok(())
 }

@@ -20,7 +20,10 @@ pub fn rounded(v: &Value) -> Value {
         Value::Number(n) if n.is_f64() => serde_json::json!(sig(n.as_f64().unwrap_or(f64::NAN), 6)),
         Value::Array(a) => Value::Array(a.iter().map(rounded).collect()),
         Value::Object(o) => Value::Object(
-            o.iter().filter(|(k, _)| *k != "git_revision" && *k != "version").map(|(k, v)| (k.clone(), rounded(v))).collect(),
+            o.iter()
+                .filter(|(k, _)| *k != "git_revision" && *k != "version")
+                .map(|(k, v)| (k.clone(), rounded(v)))
+                .collect(),
         ),
         other => other.clone(),
     }
@@ -36,6 +39,10 @@ pub fn fly(config: &Config) -> (Setup, Flight, Metrics) {
     let setup = Setup::new(config).expect("setup");
     let flight = setup.fly().expect("flight");
     let curve = (setup.config.scenario.kind == "tracking").then(|| setup.curve().expect("curve"));
-    let metrics = Metrics::new(&flight, setup.policy().expect("policy").destination(), curve.as_deref());
+    let metrics = Metrics::new(
+        &flight,
+        setup.policy().expect("policy").destination(),
+        curve.as_deref(),
+    );
     (setup, flight, metrics)
 }

@@ -10,7 +10,9 @@ use crate::common::{fly, preset, rounded, sig};
 
 /// Every 50th step of a flight, 6 significant digits, with a time column.
 fn decimated(flight: &Flight) -> String {
-    let mut out = String::from("t_s x_m y_m vx_m_s vy_m_s theta_deg phi_deg p_n h_n target_x_m target_y_m saturated\n");
+    let mut out = String::from(
+        "t_s x_m y_m vx_m_s vy_m_s theta_deg phi_deg p_n h_n target_x_m target_y_m saturated\n",
+    );
     for r in flight.records.iter().step_by(50) {
         let vals = [
             r.t,
@@ -32,21 +34,30 @@ fn decimated(flight: &Flight) -> String {
 }
 
 fn provenance() -> Provenance {
-    Provenance { version: "test".into(), git_revision: "test".into() }
+    Provenance {
+        version: "test".into(),
+        git_revision: "test".into(),
+    }
 }
 
 #[test]
 fn snapshot_point_to_point() {
     let (setup, flight, metrics) = fly(&preset("paper-point-to-point"));
     insta::assert_snapshot!("point_to_point_trajectory", decimated(&flight));
-    insta::assert_json_snapshot!("point_to_point_summary", rounded(&summary_json(&setup, &flight, &metrics, &provenance())));
+    insta::assert_json_snapshot!(
+        "point_to_point_summary",
+        rounded(&summary_json(&setup, &flight, &metrics, &provenance()))
+    );
 }
 
 #[test]
 fn snapshot_tracking() {
     let (setup, flight, metrics) = fly(&preset("paper-tracking"));
     insta::assert_snapshot!("tracking_trajectory", decimated(&flight));
-    insta::assert_json_snapshot!("tracking_summary", rounded(&summary_json(&setup, &flight, &metrics, &provenance())));
+    insta::assert_json_snapshot!(
+        "tracking_summary",
+        rounded(&summary_json(&setup, &flight, &metrics, &provenance()))
+    );
 }
 
 /// Paper §3.1: the insect settles at (1, 1) with θ → θ̄ = 0 and φ → φ̄, lift balancing
@@ -55,19 +66,38 @@ fn snapshot_tracking() {
 fn point_to_point_settles_at_target() {
     let (setup, flight, m) = fly(&preset("paper-point-to-point"));
     assert_eq!(flight.records.len(), 2020);
-    assert!(m.final_distance_m < 2e-3, "final distance {}", m.final_distance_m);
+    assert!(
+        m.final_distance_m < 2e-3,
+        "final distance {}",
+        m.final_distance_m
+    );
     let settle = m.settle_time_s.expect("settles within 1 cm");
     assert!(settle > 1.0 && settle < 9.0, "settle time {settle}");
     let last = flight.records.last().unwrap();
-    assert!(last.input.theta.to_degrees().abs() < 0.1, "theta_end = {}", last.input.theta.to_degrees());
+    assert!(
+        last.input.theta.to_degrees().abs() < 0.1,
+        "theta_end = {}",
+        last.input.theta.to_degrees()
+    );
     assert!((last.input.phi - setup.design.trim.phi).to_degrees().abs() < 0.1);
     let weight = setup.insect.body().weight();
-    assert!((2.0 * last.force.y - weight).abs() < 1e-3 * weight, "2H = {}, mg = {weight}", 2.0 * last.force.y);
+    assert!(
+        (2.0 * last.force.y - weight).abs() < 1e-3 * weight,
+        "2H = {}, mg = {weight}",
+        2.0 * last.force.y
+    );
     // Nearly straight (paper Fig. 8): the path stays within 0.1 m (7 % of the 1.41 m
     // distance) of the line from (0, 0) to (1, 1). It bows because the closed-loop x mode
     // (−0.79 1/s) is slower than the y mode (−0.95 1/s); the report quantifies it.
-    let off_line = flight.records.iter().map(|r| (r.state[1] - r.state[0]).abs() / 2f64.sqrt()).fold(0.0, f64::max);
-    assert!(off_line > 0.0 && off_line < 0.1, "largest distance from the straight line {off_line}");
+    let off_line = flight
+        .records
+        .iter()
+        .map(|r| (r.state[1] - r.state[0]).abs() / 2f64.sqrt())
+        .fold(0.0, f64::max);
+    assert!(
+        off_line > 0.0 && off_line < 0.1,
+        "largest distance from the straight line {off_line}"
+    );
 }
 
 /// Paper §3.2 / MODEL.md §6.2: tracking follows the curve to its end. The bound: the
@@ -84,16 +114,32 @@ fn tracking_follows_curve() {
     assert!(d.max_m < 0.05, "max deviation {}", d.max_m);
     assert!(d.rms_m < 0.02, "rms deviation {}", d.rms_m);
     // The largest deviation is near the extreme point (the peak at x = 0.5 m).
-    assert!((d.max_x_m - 0.5).abs() < 0.15, "max deviation at x = {}", d.max_x_m);
+    assert!(
+        (d.max_x_m - 0.5).abs() < 0.15,
+        "max deviation at x = {}",
+        d.max_x_m
+    );
     // Lift above the weight when rising and below when descending, on average.
     let weight = setup.insect.body().weight();
     let mean_lift = |rising: bool| {
-        let sel: Vec<f64> =
-            flight.records.iter().filter(|r| (r.state[3] > 0.0) == rising).map(|r| 2.0 * r.force.y).collect();
+        let sel: Vec<f64> = flight
+            .records
+            .iter()
+            .filter(|r| (r.state[3] > 0.0) == rising)
+            .map(|r| 2.0 * r.force.y)
+            .collect();
         sel.iter().sum::<f64>() / sel.len() as f64
     };
-    assert!(mean_lift(true) > weight, "rising: {} vs {weight}", mean_lift(true));
-    assert!(mean_lift(false) < weight, "descending: {} vs {weight}", mean_lift(false));
+    assert!(
+        mean_lift(true) > weight,
+        "rising: {} vs {weight}",
+        mean_lift(true)
+    );
+    assert!(
+        mean_lift(false) < weight,
+        "descending: {} vs {weight}",
+        mean_lift(false)
+    );
 }
 
 proptest! {

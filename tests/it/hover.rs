@@ -17,7 +17,8 @@ fn linearisation_matches_richardson() {
     let insect = build::insect(&config).unwrap();
     let trim = vinsect_dynamics::hover_trim(&insect, 0.0, std::f64::consts::PI).unwrap();
     let (a, b) = hover::linearize_hover(&insect, &trim, &LinearizeOptions::central(1e-6)).unwrap();
-    let (ar, br) = hover::linearize_hover(&insect, &trim, &LinearizeOptions::richardson(1e-5, 4)).unwrap();
+    let (ar, br) =
+        hover::linearize_hover(&insect, &trim, &LinearizeOptions::richardson(1e-5, 4)).unwrap();
     let ea = norm(&(&a - &ar)) / norm(&ar);
     let eb = norm(&(&b - &br)) / norm(&br);
     println!("relative error of central differences: A {ea:.2e}, B {eb:.2e}");
@@ -44,7 +45,18 @@ fn hover_model_signs_and_structure() {
     assert!(b[(1, 1)] > 0.0, "d(ydd)/d(phi) = {}", b[(1, 1)]);
     assert!(b[(3, 0)] > 0.0, "d(xdd)/d(theta) = {}", b[(3, 0)]);
     assert_eq!((a[(0, 1)], a[(2, 3)]), (1.0, 1.0));
-    for (i, j) in [(0, 0), (0, 2), (0, 3), (1, 0), (1, 2), (2, 0), (2, 1), (2, 2), (3, 0), (3, 2)] {
+    for (i, j) in [
+        (0, 0),
+        (0, 2),
+        (0, 3),
+        (1, 0),
+        (1, 2),
+        (2, 0),
+        (2, 1),
+        (2, 2),
+        (3, 0),
+        (3, 2),
+    ] {
         assert_eq!(a[(i, j)], 0.0, "A[{i}][{j}]");
     }
     // By the mirror symmetry the couplings are tiny against the diagonal terms.

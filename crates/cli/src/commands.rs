@@ -6,7 +6,9 @@ use clap::Args;
 use nalgebra::Vector2;
 use serde_json::json;
 use vinsect_bem::AeroModel;
-use vinsect_scenario::output::{Provenance, design_json, scenario_toml, summary_json, trajectory_csv};
+use vinsect_scenario::output::{
+    Provenance, design_json, scenario_toml, summary_json, trajectory_csv,
+};
 use vinsect_scenario::sim::{Metrics, Setup};
 use vinsect_scenario::{Config, ConfigError, build, config::DEFAULTS_TOML, parse, presets};
 
@@ -50,9 +52,16 @@ pub struct ForcesArgs {
 
 /// `vinsect forces`.
 pub fn forces(args: &ForcesArgs) -> Result<(), CliError> {
-    for (flag, v) in [("--theta-deg", args.theta_deg), ("--phi-deg", args.phi_deg), ("--vx", args.vx), ("--vy", args.vy)] {
+    for (flag, v) in [
+        ("--theta-deg", args.theta_deg),
+        ("--phi-deg", args.phi_deg),
+        ("--vx", args.vx),
+        ("--vy", args.vy),
+    ] {
         if !v.is_finite() {
-            return Err(CliError::Input(format!("invalid value for {flag}: {v} (accepted: a finite number)")));
+            return Err(CliError::Input(format!(
+                "invalid value for {flag}: {v} (accepted: a finite number)"
+            )));
         }
     }
     let config = load_config(args.config.as_ref())?;
@@ -63,10 +72,16 @@ pub fn forces(args: &ForcesArgs) -> Result<(), CliError> {
         print_json(&json!({ "p_n": f.x, "h_n": f.y }));
     } else {
         println!("cycle-averaged force per wing (zero body acceleration)");
-        println!("  theta = {} deg, phi = {} deg, v = ({}, {}) m/s", args.theta_deg, args.phi_deg, args.vx, args.vy);
+        println!(
+            "  theta = {} deg, phi = {} deg, v = ({}, {}) m/s",
+            args.theta_deg, args.phi_deg, args.vx, args.vy
+        );
         println!("  P (horizontal, +x forward) = {:>14.6e} N", f.x);
         println!("  H (vertical, +y up)        = {:>14.6e} N", f.y);
-        println!("  both wings: 2H / (m g)     = {:>14.6}", 2.0 * f.y / (config.insect.mass_kg * config.insect.gravity_m_s2));
+        println!(
+            "  both wings: 2H / (m g)     = {:>14.6}",
+            2.0 * f.y / (config.insect.mass_kg * config.insect.gravity_m_s2)
+        );
     }
     Ok(())
 }
@@ -96,7 +111,11 @@ pub fn hover(args: &HoverArgs) -> Result<(), CliError> {
     println!("hover trim (MODEL.md 5.1)");
     println!("  theta_bar = {:.6} deg", d.trim.theta.to_degrees());
     println!("  phi_bar   = {:.9} deg", d.trim.phi.to_degrees());
-    println!("  2H - m g  = {:.3e} N (weight {:.6e} N)", d.trim.lift_residual, setup.insect.body().weight());
+    println!(
+        "  2H - m g  = {:.3e} N (weight {:.6e} N)",
+        d.trim.lift_residual,
+        setup.insect.body().weight()
+    );
     println!("linearisation at the trim, X = (y, vy, x, vx) in m, m/s; U = (theta, phi) in rad");
     print_matrix("A (1/s, 1/s^2)", &vinsect_scenario::hover::rows(&d.a));
     print_matrix("B (m/s^2/rad)", &vinsect_scenario::hover::rows(&d.b));
@@ -159,16 +178,25 @@ pub struct CareArgs {
 
 fn json_matrix(v: &serde_json::Value, key: &str) -> Result<faer::Mat<f64>, CliError> {
     let bad = |why: &str| CliError::Input(format!("`{key}` {why}"));
-    let rows = v.get(key).ok_or_else(|| bad("is missing"))?.as_array().ok_or_else(|| bad("is not an array of rows"))?;
+    let rows = v
+        .get(key)
+        .ok_or_else(|| bad("is missing"))?
+        .as_array()
+        .ok_or_else(|| bad("is not an array of rows"))?;
     let mut data: Vec<Vec<f64>> = Vec::with_capacity(rows.len());
     for (i, row) in rows.iter().enumerate() {
-        let row = row.as_array().ok_or_else(|| bad(&format!("row {i} is not an array")))?;
+        let row = row
+            .as_array()
+            .ok_or_else(|| bad(&format!("row {i} is not an array")))?;
         let vals: Option<Vec<f64>> = row.iter().map(serde_json::Value::as_f64).collect();
         data.push(vals.ok_or_else(|| bad(&format!("row {i} has an entry that is not a number")))?);
     }
     let ncols = data.first().map_or(0, Vec::len);
     if let Some((i, r)) = data.iter().enumerate().find(|(_, r)| r.len() != ncols) {
-        return Err(bad(&format!("row {i} has {} entries, row 0 has {ncols}", r.len())));
+        return Err(bad(&format!(
+            "row {i} has {} entries, row 0 has {ncols}",
+            r.len()
+        )));
     }
     if data.is_empty() || ncols == 0 {
         return Err(bad("is empty"));
@@ -179,21 +207,23 @@ fn json_matrix(v: &serde_json::Value, key: &str) -> Result<faer::Mat<f64>, CliEr
 /// `vinsect care`.
 pub fn care(args: &CareArgs) -> Result<(), CliError> {
     let text = read_text(&args.input)?;
-    let v: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| CliError::Input(format!("{}: not JSON: {e}", args.input.display())))?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| CliError::Input(format!("{}: not JSON: {e}", args.input.display())))?;
     let [a, b, q, r] = ["a", "b", "q", "r"].map(|k| json_matrix(&v, k));
     let (a, b, q, r) = (a?, b?, q?, r?);
     use vinsect_lqr::LqrError as E;
-    let sol = vinsect_lqr::solve_care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).map_err(|e| match e {
-        E::NotSquare { .. }
-        | E::DimensionMismatch(_)
-        | E::NonFinite { .. }
-        | E::NotSymmetric { .. }
-        | E::RNotPositiveDefinite { .. }
-        | E::QNotPositiveSemidefinite { .. }
-        | E::InvalidOption(_) => CliError::Input(format!("{}: {e}", args.input.display())),
-        other => CliError::Model(other.to_string()),
-    })?;
+    let sol = vinsect_lqr::solve_care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).map_err(
+        |e| match e {
+            E::NotSquare { .. }
+            | E::DimensionMismatch(_)
+            | E::NonFinite { .. }
+            | E::NotSymmetric { .. }
+            | E::RNotPositiveDefinite { .. }
+            | E::QNotPositiveSemidefinite { .. }
+            | E::InvalidOption(_) => CliError::Input(format!("{}: {e}", args.input.display())),
+            other => CliError::Model(other.to_string()),
+        },
+    )?;
     let rows = |m: &faer::Mat<f64>| vinsect_scenario::hover::rows(m);
     let out = json!({
         "p": rows(&sol.p),
@@ -211,7 +241,10 @@ pub fn care(args: &CareArgs) -> Result<(), CliError> {
         for [re, im] in &sol.closed_loop_eigenvalues {
             println!("    {re:+.6e} {im:+.6e}i");
         }
-        println!("  relative residual = {:.3e} ({} Newton steps)", sol.residual, sol.diagnostics.newton_steps);
+        println!(
+            "  relative residual = {:.3e} ({} Newton steps)",
+            sol.residual, sol.diagnostics.newton_steps
+        );
     }
     Ok(())
 }
@@ -243,7 +276,10 @@ pub struct RunArgs {
 
 /// The provenance of this binary.
 pub fn provenance() -> Provenance {
-    Provenance { version: env!("CARGO_PKG_VERSION").into(), git_revision: env!("VINSECT_GIT_REVISION").into() }
+    Provenance {
+        version: env!("CARGO_PKG_VERSION").into(),
+        git_revision: env!("VINSECT_GIT_REVISION").into(),
+    }
 }
 
 /// `vinsect run`.
@@ -268,22 +304,45 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         );
     }
     let flight = setup.fly()?;
-    let curve = if setup.config.scenario.kind == "tracking" { Some(setup.curve()?) } else { None };
+    let curve = if setup.config.scenario.kind == "tracking" {
+        Some(setup.curve()?)
+    } else {
+        None
+    };
     let destination = setup.policy()?.destination();
     let metrics = Metrics::new(&flight, destination, curve.as_deref());
     let summary = summary_json(&setup, &flight, &metrics, &provenance());
-    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&setup.config.scenario.name));
-    let summary_text = format!("{}\n", serde_json::to_string_pretty(&summary).expect("JSON serialises"));
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("runs").join(&setup.config.scenario.name));
+    let summary_text = format!(
+        "{}\n",
+        serde_json::to_string_pretty(&summary).expect("JSON serialises")
+    );
     let csv = trajectory_csv(&flight);
     if let Some(e) = &flight.error {
-        write_atomically(&out, &[("trajectory.partial.csv", &csv), ("summary.partial.json", &summary_text)])?;
+        write_atomically(
+            &out,
+            &[
+                ("trajectory.partial.csv", &csv),
+                ("summary.partial.json", &summary_text),
+            ],
+        )?;
         return Err(CliError::Model(format!(
             "{e}; the {} steps before it are in {}",
             flight.records.len(),
             out.join("trajectory.partial.csv").display()
         )));
     }
-    write_atomically(&out, &[("trajectory.csv", &csv), ("summary.json", &summary_text), ("scenario.toml", &scenario_toml(&setup))])?;
+    write_atomically(
+        &out,
+        &[
+            ("trajectory.csv", &csv),
+            ("summary.json", &summary_text),
+            ("scenario.toml", &scenario_toml(&setup)),
+        ],
+    )?;
     if args.json {
         print_json(&summary);
     } else {
@@ -294,16 +353,61 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
 
 fn print_summary(s: &serde_json::Value, out: &std::path::Path) {
     let f = &s["final_state"];
-    println!("{} ({}): {} steps of {} s, D = {} s", s["scenario"].as_str().unwrap_or(""), s["kind"].as_str().unwrap_or(""), s["steps"], s["dt_s"], s["duration_s"]);
-    println!("  hover trim: theta_bar = {:.3} deg, phi_bar = {:.3} deg", s["trim"]["theta_bar_deg"].as_f64().unwrap_or(f64::NAN), s["trim"]["phi_bar_deg"].as_f64().unwrap_or(f64::NAN));
-    println!("  final state at t = {:.4} s: x = {:.6} m, y = {:.6} m, vx = {:.3e} m/s, vy = {:.3e} m/s", f["t_s"].as_f64().unwrap_or(f64::NAN), f["x_m"].as_f64().unwrap_or(f64::NAN), f["y_m"].as_f64().unwrap_or(f64::NAN), f["vx_m_s"].as_f64().unwrap_or(f64::NAN), f["vy_m_s"].as_f64().unwrap_or(f64::NAN));
-    println!("  distance to the destination: {:.3e} m; settled (within 1 cm for good) at: {}", s["final_distance_m"].as_f64().unwrap_or(f64::NAN), s["settle_time_s"].as_f64().map_or("never".into(), |t| format!("{t:.3} s")));
-    let r = |k: &str| (s[k][0].as_f64().unwrap_or(f64::NAN), s[k][1].as_f64().unwrap_or(f64::NAN));
-    println!("  theta in [{:.2}, {:.2}] deg, phi in [{:.2}, {:.2}] deg, {} saturated steps", r("theta_deg_range").0, r("theta_deg_range").1, r("phi_deg_range").0, r("phi_deg_range").1, s["saturated_steps"]);
+    println!(
+        "{} ({}): {} steps of {} s, D = {} s",
+        s["scenario"].as_str().unwrap_or(""),
+        s["kind"].as_str().unwrap_or(""),
+        s["steps"],
+        s["dt_s"],
+        s["duration_s"]
+    );
+    println!(
+        "  hover trim: theta_bar = {:.3} deg, phi_bar = {:.3} deg",
+        s["trim"]["theta_bar_deg"].as_f64().unwrap_or(f64::NAN),
+        s["trim"]["phi_bar_deg"].as_f64().unwrap_or(f64::NAN)
+    );
+    println!(
+        "  final state at t = {:.4} s: x = {:.6} m, y = {:.6} m, vx = {:.3e} m/s, vy = {:.3e} m/s",
+        f["t_s"].as_f64().unwrap_or(f64::NAN),
+        f["x_m"].as_f64().unwrap_or(f64::NAN),
+        f["y_m"].as_f64().unwrap_or(f64::NAN),
+        f["vx_m_s"].as_f64().unwrap_or(f64::NAN),
+        f["vy_m_s"].as_f64().unwrap_or(f64::NAN)
+    );
+    println!(
+        "  distance to the destination: {:.3e} m; settled (within 1 cm for good) at: {}",
+        s["final_distance_m"].as_f64().unwrap_or(f64::NAN),
+        s["settle_time_s"]
+            .as_f64()
+            .map_or("never".into(), |t| format!("{t:.3} s"))
+    );
+    let r = |k: &str| {
+        (
+            s[k][0].as_f64().unwrap_or(f64::NAN),
+            s[k][1].as_f64().unwrap_or(f64::NAN),
+        )
+    };
+    println!(
+        "  theta in [{:.2}, {:.2}] deg, phi in [{:.2}, {:.2}] deg, {} saturated steps",
+        r("theta_deg_range").0,
+        r("theta_deg_range").1,
+        r("phi_deg_range").0,
+        r("phi_deg_range").1,
+        s["saturated_steps"]
+    );
     if let Some(m) = s["max_deviation_m"].as_f64() {
-        println!("  deviation from the curve: max {:.4} m (at x = {:.3} m), rms {:.4} m; reached the end: {}", m, s["max_deviation_x_m"].as_f64().unwrap_or(f64::NAN), s["rms_deviation_m"].as_f64().unwrap_or(f64::NAN), s["reached_end"]);
+        println!(
+            "  deviation from the curve: max {:.4} m (at x = {:.3} m), rms {:.4} m; reached the end: {}",
+            m,
+            s["max_deviation_x_m"].as_f64().unwrap_or(f64::NAN),
+            s["rms_deviation_m"].as_f64().unwrap_or(f64::NAN),
+            s["reached_end"]
+        );
     }
-    println!("  outputs: {}/{{trajectory.csv, summary.json, scenario.toml}}", out.display());
+    println!(
+        "  outputs: {}/{{trajectory.csv, summary.json, scenario.toml}}",
+        out.display()
+    );
 }
 
 /// Draw figures of a run (path, inputs, forces) or a sweep (each metric against the swept
@@ -325,7 +429,10 @@ pub fn plot(args: &PlotArgs) -> Result<(), CliError> {
     } else if args.dir.join("trajectory.csv").exists() {
         vinsect_plot::plot_run(&args.dir, &out)
     } else {
-        return Err(CliError::Io(format!("{}: neither trajectory.csv nor sweep.csv is there", args.dir.display())));
+        return Err(CliError::Io(format!(
+            "{}: neither trajectory.csv nor sweep.csv is there",
+            args.dir.display()
+        )));
     };
     let files = result.map_err(|e| CliError::Input(e.to_string()))?;
     for f in files {

@@ -40,6 +40,10 @@ impl From<ConfigError> for CliError {
 
 impl From<ScenarioError> for CliError {
     fn from(e: ScenarioError) -> Self {
-        if e.is_input_error() { Self::Input(e.to_string()) } else { Self::Model(e.to_string()) }
+        if e.is_input_error() {
+            Self::Input(e.to_string())
+        } else {
+            Self::Model(e.to_string())
+        }
     }
 }

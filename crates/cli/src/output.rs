@@ -6,7 +6,10 @@ use crate::error::CliError;
 
 /// Prints `value` as pretty JSON on stdout.
 pub fn print_json(value: &serde_json::Value) {
-    println!("{}", serde_json::to_string_pretty(value).expect("a JSON value always serialises"));
+    println!(
+        "{}",
+        serde_json::to_string_pretty(value).expect("a JSON value always serialises")
+    );
 }
 
 /// Reads a text file, mapping failures to an I/O error naming the path.

@@ -182,11 +182,21 @@ impl Insect {
     /// The acceleration (m/s²) at velocity `v` with the body drag left out: the part of
     /// the dynamics that the linearisation differentiates numerically, the body drag's
     /// derivative being exactly zero at v = 0 (MODEL.md §5.2).
-    pub fn acceleration_without_body_drag(&self, v: Vector2<f64>, input: &Input) -> Result<Vector2<f64>, DynamicsError> {
-        self.resolve(v, input, Vector2::zeros()).map(|f| f.acceleration)
+    pub fn acceleration_without_body_drag(
+        &self,
+        v: Vector2<f64>,
+        input: &Input,
+    ) -> Result<Vector2<f64>, DynamicsError> {
+        self.resolve(v, input, Vector2::zeros())
+            .map(|f| f.acceleration)
     }
 
-    fn resolve(&self, v: Vector2<f64>, input: &Input, drag: Vector2<f64>) -> Result<Forces, DynamicsError> {
+    fn resolve(
+        &self,
+        v: Vector2<f64>,
+        input: &Input,
+        drag: Vector2<f64>,
+    ) -> Result<Forces, DynamicsError> {
         let m = self.body.mass;
         let wing = self.aero.wing_force(v, input.theta, input.phi);
         let ma = self.aero.added_mass_matrix(input.theta);
@@ -231,7 +241,14 @@ pub trait Integrator: Send + Sync {
     /// Advances `state` by `dt` (s) under the held `input`, given `start_acceleration`,
     /// the acceleration (m/s²) at `state` that the caller has already resolved (the
     /// simulation loop records it, so it is not evaluated twice).
-    fn step_from(&self, plant: &dyn Plant, state: &State, input: &Input, dt: f64, start_acceleration: Vector2<f64>) -> State;
+    fn step_from(
+        &self,
+        plant: &dyn Plant,
+        state: &State,
+        input: &Input,
+        dt: f64,
+        start_acceleration: Vector2<f64>,
+    ) -> State;
 
     /// Advances `state` by `dt` (s) under the held `input`.
     fn step(&self, plant: &dyn Plant, state: &State, input: &Input, dt: f64) -> State {
@@ -256,7 +273,14 @@ fn derivative(plant: &dyn Plant, s: &State, input: &Input) -> State {
 pub struct Rk4;
 
 impl Integrator for Rk4 {
-    fn step_from(&self, plant: &dyn Plant, s: &State, input: &Input, dt: f64, a0: Vector2<f64>) -> State {
+    fn step_from(
+        &self,
+        plant: &dyn Plant,
+        s: &State,
+        input: &Input,
+        dt: f64,
+        a0: Vector2<f64>,
+    ) -> State {
         let k1 = State::new(s[2], s[3], a0.x, a0.y);
         let k2 = derivative(plant, &(s + k1 * (dt / 2.0)), input);
         let k3 = derivative(plant, &(s + k2 * (dt / 2.0)), input);
@@ -278,7 +302,14 @@ impl Integrator for Rk4 {
 pub struct SemiImplicitEuler;
 
 impl Integrator for SemiImplicitEuler {
-    fn step_from(&self, _plant: &dyn Plant, s: &State, _input: &Input, dt: f64, a: Vector2<f64>) -> State {
+    fn step_from(
+        &self,
+        _plant: &dyn Plant,
+        s: &State,
+        _input: &Input,
+        dt: f64,
+        a: Vector2<f64>,
+    ) -> State {
         let (vx, vy) = (s[2] + dt * a.x, s[3] + dt * a.y);
         State::new(s[0] + dt * vx, s[1] + dt * vy, vx, vy)
     }

@@ -3,7 +3,9 @@
 
 use std::f64::consts::PI;
 
-use vinsect_bem::{AeroModel, AeroParams, BladeElement, Elliptic, FastBladeElement, Kernel, Planform, Tabulated};
+use vinsect_bem::{
+    AeroModel, AeroParams, BladeElement, Elliptic, FastBladeElement, Kernel, Planform, Tabulated,
+};
 use vinsect_dynamics::{BodyParams, Insect, Integrator, integrator_by_name};
 use vinsect_kinematics::Sinusoidal;
 
@@ -41,7 +43,9 @@ pub fn kinematics(config: &Config) -> Result<Sinusoidal, ScenarioError> {
 /// The planform of `[wing]`.
 pub fn planform(config: &Config) -> Result<Box<dyn Planform>, ScenarioError> {
     let w = &config.wing;
-    let invalid = |e: vinsect_bem::BemError| ConfigError::invalid("wing.planform_table", &w.planform_table, e.to_string());
+    let invalid = |e: vinsect_bem::BemError| {
+        ConfigError::invalid("wing.planform_table", &w.planform_table, e.to_string())
+    };
     Ok(match (w.planform.as_str(), &w.planform_table) {
         ("table", Some(t)) => {
             let pts: Vec<(f64, f64)> = t.iter().map(|p| (p[0], p[1])).collect();
@@ -76,8 +80,14 @@ pub fn blade_element(config: &Config) -> Result<BladeElement, ScenarioError> {
 /// The force-evaluation kernel named in `aero.kernel`.
 pub fn kernel(config: &Config) -> Result<Kernel, ScenarioError> {
     let name = &config.aero.kernel;
-    Kernel::from_name(name)
-        .ok_or_else(|| ConfigError::invalid("aero.kernel", name, format!("one of {:?}", crate::config::KERNELS)).into())
+    Kernel::from_name(name).ok_or_else(|| {
+        ConfigError::invalid(
+            "aero.kernel",
+            name,
+            format!("one of {:?}", crate::config::KERNELS),
+        )
+        .into()
+    })
 }
 
 /// The aerodynamic model of one wing, evaluated by the kernel named in `aero.kernel`.
@@ -111,8 +121,12 @@ pub fn insect(config: &Config) -> Result<Insect, ScenarioError> {
 /// The integrator named in `sim.integrator`.
 pub fn integrator(config: &Config) -> Result<Box<dyn Integrator>, ScenarioError> {
     integrator_by_name(&config.sim.integrator).ok_or_else(|| {
-        ConfigError::invalid("sim.integrator", &config.sim.integrator, format!("one of {:?}", vinsect_dynamics::INTEGRATORS))
-            .into()
+        ConfigError::invalid(
+            "sim.integrator",
+            &config.sim.integrator,
+            format!("one of {:?}", vinsect_dynamics::INTEGRATORS),
+        )
+        .into()
     })
 }
 
@@ -154,14 +168,32 @@ mod kernel_tests {
                 c.aero.kernel = name.into();
                 let insect = insect(&c).unwrap();
                 let mut policy = setup.policy().unwrap();
-                fly(&insect, setup.integrator.as_ref(), &setup.controller(), policy.as_mut(), start, cfg.sim.dt_s, steps, None)
+                fly(
+                    &insect,
+                    setup.integrator.as_ref(),
+                    &setup.controller(),
+                    policy.as_mut(),
+                    start,
+                    cfg.sim.dt_s,
+                    steps,
+                    None,
+                )
             })
             .into();
         let (a, b) = (&flights[0], &flights[1]);
         assert_eq!(a.records.len(), b.records.len());
         for i in 0..4 {
-            let scale = a.records.iter().map(|r| r.state[i].abs()).fold(0.0, f64::max);
-            let diff = a.records.iter().zip(&b.records).map(|(x, y)| (x.state[i] - y.state[i]).abs()).fold(0.0, f64::max);
+            let scale = a
+                .records
+                .iter()
+                .map(|r| r.state[i].abs())
+                .fold(0.0, f64::max);
+            let diff = a
+                .records
+                .iter()
+                .zip(&b.records)
+                .map(|(x, y)| (x.state[i] - y.state[i]).abs())
+                .fold(0.0, f64::max);
             assert!(diff <= 1e-12 * scale, "state[{i}]: {diff:e} of {scale:e}");
         }
     }

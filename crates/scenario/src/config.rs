@@ -45,7 +45,12 @@ pub struct InsectConfig {
 
 impl Default for InsectConfig {
     fn default() -> Self {
-        Self { mass_kg: 2.0e-6, gravity_m_s2: 9.81, body_drag_coefficient: 1.0, body_radius_m: None }
+        Self {
+            mass_kg: 2.0e-6,
+            gravity_m_s2: 9.81,
+            body_drag_coefficient: 1.0,
+            body_radius_m: None,
+        }
     }
 }
 
@@ -103,7 +108,9 @@ pub struct AirConfig {
 
 impl Default for AirConfig {
     fn default() -> Self {
-        Self { density_kg_m3: 1.184 }
+        Self {
+            density_kg_m3: 1.184,
+        }
     }
 }
 
@@ -201,7 +208,11 @@ pub struct SimConfig {
 
 impl Default for SimConfig {
     fn default() -> Self {
-        Self { dt_s: 4.95e-3, duration_s: None, integrator: "rk4".into() }
+        Self {
+            dt_s: 4.95e-3,
+            duration_s: None,
+            integrator: "rk4".into(),
+        }
     }
 }
 
@@ -255,7 +266,13 @@ impl Default for ScenarioConfig {
 impl Config {
     /// The duration D (s), resolving the kind-dependent default.
     pub fn duration(&self) -> f64 {
-        self.sim.duration_s.unwrap_or(if self.scenario.kind == "tracking" { 40.0 } else { 10.0 })
+        self.sim
+            .duration_s
+            .unwrap_or(if self.scenario.kind == "tracking" {
+                40.0
+            } else {
+                10.0
+            })
     }
 
     /// The body radius for the drag area (m), resolving the default (the wing length).
@@ -297,7 +314,10 @@ mod tests {
             let text = toml::to_string(&c.resolved()).unwrap();
             let back: Config = toml::from_str(&text).unwrap();
             assert_eq!(back, c.resolved());
-            assert_eq!(back.duration(), if kind == "tracking" { 40.0 } else { 10.0 });
+            assert_eq!(
+                back.duration(),
+                if kind == "tracking" { 40.0 } else { 10.0 }
+            );
         }
     }
 
@@ -306,11 +326,19 @@ mod tests {
         // The optional keys shown as comments in the defaults file are valid when enabled.
         let text: String = DEFAULTS_TOML
             .lines()
-            .map(|l| if l.starts_with("# ") && l.contains(" = ") { &l[2..] } else { l })
+            .map(|l| {
+                if l.starts_with("# ") && l.contains(" = ") {
+                    &l[2..]
+                } else {
+                    l
+                }
+            })
             .collect::<Vec<_>>()
             .join("\n");
         let c: Config = toml::from_str(&text).unwrap();
         assert_eq!(c.insect.body_radius_m, Some(2.5e-3));
-        assert!(c.wing.planform_table.is_some() && c.control.q.is_some() && c.scenario.points.is_some());
+        assert!(
+            c.wing.planform_table.is_some() && c.control.q.is_some() && c.scenario.points.is_some()
+        );
     }
 }

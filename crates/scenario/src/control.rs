@@ -44,7 +44,13 @@ impl Controller for LqrController {
         let theta_c = theta.clamp(self.limits.theta.0, self.limits.theta.1);
         let phi_c = phi.clamp(self.limits.phi.0, self.limits.phi.1);
         let saturated = theta_c != theta || phi_c != phi;
-        Command { input: Input { theta: theta_c, phi: phi_c }, saturated }
+        Command {
+            input: Input {
+                theta: theta_c,
+                phi: phi_c,
+            },
+            saturated,
+        }
     }
 }
 
@@ -81,7 +87,11 @@ pub struct LookAhead {
 impl LookAhead {
     /// Look `lookahead` (m) ahead along `curve`, starting from its beginning.
     pub fn new(curve: Box<dyn ReferenceCurve>, lookahead: f64) -> Self {
-        Self { curve, lookahead, progress: 0.0 }
+        Self {
+            curve,
+            lookahead,
+            progress: 0.0,
+        }
     }
 
     /// The curve.
@@ -109,9 +119,17 @@ mod tests {
 
     #[test]
     fn lqr_controller_clamps_and_marks() {
-        let limits = Limits { theta: (-1.0, 1.0), phi: (0.0, 2.0) };
+        let limits = Limits {
+            theta: (-1.0, 1.0),
+            phi: (0.0, 2.0),
+        };
         let gain = SMatrix::<f64, 2, 4>::new(0.0, 0.0, -1.0, 0.0, -1.0, 0.0, 0.0, 0.0);
-        let c = LqrController { theta_bar: 0.0, phi_bar: 1.5, gain, limits };
+        let c = LqrController {
+            theta_bar: 0.0,
+            phi_bar: 1.5,
+            gain,
+            limits,
+        };
         // 0.5 m behind the target in x: X = (0, 0, −0.5, 0), so θ̃ = −K X = −0.5 for this K.
         let cmd = c.command(&State::new(0.5, 1.0, 0.0, 0.0), Vector2::new(1.0, 1.0));
         assert_relative_eq!(cmd.input.theta, -0.5);

@@ -127,12 +127,21 @@ impl ReferenceCurve for PaperCosine {
         let (mut lo, mut hi) = (k as f64 / PANELS as f64, (k + 1) as f64 / PANELS as f64);
         let f = |x: f64| self.arc_length(x) - s;
         // Safeguarded Newton on s(x) − s, with ds/dx ≥ 1.
-        let mut x = lo + (s - self.cumulative[k]) / (self.cumulative[k + 1] - self.cumulative[k]) * (hi - lo);
+        let mut x = lo
+            + (s - self.cumulative[k]) / (self.cumulative[k + 1] - self.cumulative[k]) * (hi - lo);
         for _ in 0..60 {
             let g = f(x);
-            if g > 0.0 { hi = x } else { lo = x }
+            if g > 0.0 {
+                hi = x
+            } else {
+                lo = x
+            }
             let next = x - g / Self::speed(x);
-            let next = if next > lo && next < hi { next } else { 0.5 * (lo + hi) };
+            let next = if next > lo && next < hi {
+                next
+            } else {
+                0.5 * (lo + hi)
+            };
             if (next - x).abs() <= 1e-16 {
                 return next;
             }
@@ -143,7 +152,9 @@ impl ReferenceCurve for PaperCosine {
 
     fn closest(&self, p: Vector2<f64>, from: f64) -> f64 {
         let from = from.clamp(0.0, 1.0);
-        let grid: Vec<f64> = (0..=GRID).map(|i| from + (1.0 - from) * i as f64 / GRID as f64).collect();
+        let grid: Vec<f64> = (0..=GRID)
+            .map(|i| from + (1.0 - from) * i as f64 / GRID as f64)
+            .collect();
         let d: Vec<f64> = grid.iter().map(|&x| Self::dist2(x, p)).collect();
         let mut best = (d[0], grid[0]);
         if d[GRID] < best.0 {
@@ -181,10 +192,20 @@ fn solve_bracketed(mut lo: f64, mut hi: f64, g: impl Fn(f64) -> (f64, f64)) -> O
         if gx == 0.0 {
             return Some(x);
         }
-        if gx < 0.0 { lo = x } else { hi = x }
+        if gx < 0.0 {
+            lo = x
+        } else {
+            hi = x
+        }
         let newton = x - gx / dg;
-        let next = if dg > 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
-        if (next - x).abs() <= 4.0 * f64::EPSILON * x.abs().max(1e-300) || hi - lo <= f64::EPSILON * hi.abs() {
+        let next = if dg > 0.0 && newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if (next - x).abs() <= 4.0 * f64::EPSILON * x.abs().max(1e-300)
+            || hi - lo <= f64::EPSILON * hi.abs()
+        {
             return Some(next);
         }
         x = next;
@@ -291,7 +312,10 @@ mod tests {
         let c = PaperCosine::new();
         for k in 0..=100 {
             let s = c.length() * k as f64 / 100.0;
-            assert!((c.arc_length(c.param_at_arc_length(s)) - s).abs() < 1e-13, "s = {s}");
+            assert!(
+                (c.arc_length(c.param_at_arc_length(s)) - s).abs() < 1e-13,
+                "s = {s}"
+            );
         }
     }
 
@@ -300,13 +324,22 @@ mod tests {
         let c = PaperCosine::new();
         // Points under the peak (two local minima: the global one must be found), above
         // it, beside the curve.
-        for (px, py) in [(0.5, 0.5), (0.48, 0.8), (0.2, 0.9), (0.9, -0.2), (0.5, 1.3), (-0.3, 0.1), (0.51, 0.2)] {
+        for (px, py) in [
+            (0.5, 0.5),
+            (0.48, 0.8),
+            (0.2, 0.9),
+            (0.9, -0.2),
+            (0.5, 1.3),
+            (-0.3, 0.1),
+            (0.51, 0.2),
+        ] {
             let p = Vector2::new(px, py);
             let x = c.closest(p, 0.0);
             let d = (c.point(x) - p).norm();
             // No point of a fine grid is closer.
-            let grid_best =
-                (0..=200_000).map(|i| (c.point(i as f64 / 200_000.0) - p).norm()).fold(f64::INFINITY, f64::min);
+            let grid_best = (0..=200_000)
+                .map(|i| (c.point(i as f64 / 200_000.0) - p).norm())
+                .fold(f64::INFINITY, f64::min);
             assert!(d <= grid_best + 1e-12, "{p:?}: {d} vs grid {grid_best}");
             // Located to rounding: the stationarity condition holds at an interior point.
             if x > 0.0 && x < 1.0 {

@@ -32,15 +32,27 @@ pub struct HoverDesign {
 /// exactly zero at v = 0, MODEL.md §5.2).
 pub fn hover_derivative(insect: &Insect, trim: &HoverTrim, x: &[f64], u: &[f64], xdot: &mut [f64]) {
     let v = Vector2::new(x[3], x[1]);
-    let input = Input { theta: trim.theta + u[0], phi: trim.phi + u[1] };
-    let a = insect.acceleration_without_body_drag(v, &input).unwrap_or(Vector2::repeat(f64::NAN));
+    let input = Input {
+        theta: trim.theta + u[0],
+        phi: trim.phi + u[1],
+    };
+    let a = insect
+        .acceleration_without_body_drag(v, &input)
+        .unwrap_or(Vector2::repeat(f64::NAN));
     xdot.copy_from_slice(&[x[1], a.y, x[3], a.x]);
 }
 
 /// Linearises the hover model at the trim by central differences with `step`.
-pub fn linearize_hover(insect: &Insect, trim: &HoverTrim, opts: &LinearizeOptions) -> Result<(Mat<f64>, Mat<f64>), ScenarioError> {
-    let sys = FnDynamics::new(4, 2, |x: &[f64], u: &[f64], xdot: &mut [f64]| hover_derivative(insect, trim, x, u, xdot));
-    let lin = linearize(&sys, &[0.0; 4], &[0.0; 2], opts).map_err(|e| ScenarioError::Lqr(e.to_string()))?;
+pub fn linearize_hover(
+    insect: &Insect,
+    trim: &HoverTrim,
+    opts: &LinearizeOptions,
+) -> Result<(Mat<f64>, Mat<f64>), ScenarioError> {
+    let sys = FnDynamics::new(4, 2, |x: &[f64], u: &[f64], xdot: &mut [f64]| {
+        hover_derivative(insect, trim, x, u, xdot)
+    });
+    let lin = linearize(&sys, &[0.0; 4], &[0.0; 2], opts)
+        .map_err(|e| ScenarioError::Lqr(e.to_string()))?;
     Ok((lin.a, lin.b))
 }
 
@@ -68,7 +80,11 @@ pub fn design(config: &Config, insect: &Insect) -> Result<HoverDesign, ScenarioE
             what: format!("theta_bar = {} deg", trim.theta.to_degrees()),
         });
     }
-    let (a, b) = linearize_hover(insect, &trim, &LinearizeOptions::central(config.control.linearization_step))?;
+    let (a, b) = linearize_hover(
+        insect,
+        &trim,
+        &LinearizeOptions::central(config.control.linearization_step),
+    )?;
     let (q, r) = weights(config);
     let care = solve_care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).map_err(|e| match e {
         vinsect_lqr::LqrError::NotSymmetric { .. }
@@ -78,10 +94,19 @@ pub fn design(config: &Config, insect: &Insect) -> Result<HoverDesign, ScenarioE
         }
         other => ScenarioError::Lqr(other.to_string()),
     })?;
-    Ok(HoverDesign { trim, a, b, q, r, care })
+    Ok(HoverDesign {
+        trim,
+        a,
+        b,
+        q,
+        r,
+        care,
+    })
 }
 
 /// A faer matrix as nested rows (for JSON and TOML outputs).
 pub fn rows(m: &Mat<f64>) -> Vec<Vec<f64>> {
-    (0..m.nrows()).map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect()).collect()
+    (0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+        .collect()
 }

@@ -49,7 +49,11 @@ pub fn trajectory_csv(flight: &Flight) -> String {
     }
     let bytes = w.into_inner().expect("flushing CSV to memory cannot fail");
     let text = String::from_utf8(bytes).expect("CSV of numbers is UTF-8");
-    if text.is_empty() { format!("{TRAJECTORY_HEADER}\n") } else { text }
+    if text.is_empty() {
+        format!("{TRAJECTORY_HEADER}\n")
+    } else {
+        text
+    }
 }
 
 /// Where a run came from.
@@ -80,7 +84,12 @@ pub fn design_json(setup: &Setup) -> Value {
 }
 
 /// `summary.json`.
-pub fn summary_json(setup: &Setup, flight: &Flight, metrics: &Metrics, provenance: &Provenance) -> Value {
+pub fn summary_json(
+    setup: &Setup,
+    flight: &Flight,
+    metrics: &Metrics,
+    provenance: &Provenance,
+) -> Value {
     let c = &setup.config;
     let mut v = json!({
         "scenario": c.scenario.name,
@@ -126,5 +135,7 @@ pub fn summary_json(setup: &Setup, flight: &Flight, metrics: &Metrics, provenanc
 /// The resolved configuration, every default written out.
 pub fn scenario_toml(setup: &Setup) -> String {
     let body = toml::to_string(&setup.config).expect("the configuration always serialises");
-    format!("# Resolved by vinsect: every key with its value; `vinsect run` on this file repeats the run.\n\n{body}")
+    format!(
+        "# Resolved by vinsect: every key with its value; `vinsect run` on this file repeats the run.\n\n{body}"
+    )
 }

@@ -4,9 +4,18 @@ use crate::{Config, ConfigError, parse};
 
 /// (name, TOML text) of every preset; the first is the default of `vinsect run`.
 pub const PRESETS: [(&str, &str); 3] = [
-    ("paper-point-to-point", include_str!("../../../scenarios/paper-point-to-point.toml")),
-    ("paper-tracking", include_str!("../../../scenarios/paper-tracking.toml")),
-    ("melanogaster", include_str!("../../../scenarios/melanogaster.toml")),
+    (
+        "paper-point-to-point",
+        include_str!("../../../scenarios/paper-point-to-point.toml"),
+    ),
+    (
+        "paper-tracking",
+        include_str!("../../../scenarios/paper-tracking.toml"),
+    ),
+    (
+        "melanogaster",
+        include_str!("../../../scenarios/melanogaster.toml"),
+    ),
 ];
 
 /// The name of the default preset.
@@ -20,7 +29,8 @@ pub fn text(name: &str) -> Option<&'static str> {
 /// The configuration of preset `name`.
 pub fn load(name: &str) -> Result<Config, ConfigError> {
     let names: Vec<&str> = PRESETS.iter().map(|p| p.0).collect();
-    let t = text(name).ok_or_else(|| ConfigError::invalid("--preset", name, format!("one of {names:?}")))?;
+    let t = text(name)
+        .ok_or_else(|| ConfigError::invalid("--preset", name, format!("one of {names:?}")))?;
     parse(t)
 }
 

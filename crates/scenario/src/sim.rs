@@ -67,7 +67,12 @@ impl Setup {
         let insect = build::insect(&config)?;
         let design = hover::design(&config, &insect)?;
         let integrator = build::integrator(&config)?;
-        Ok(Self { config, insect, design, integrator })
+        Ok(Self {
+            config,
+            insect,
+            design,
+            integrator,
+        })
     }
 
     /// The LQR controller at the trim.
@@ -105,10 +110,24 @@ impl Setup {
     /// Flies the scenario with a user-supplied controller and target policy.
     pub fn fly_with(&self, controller: &dyn Controller, policy: &mut dyn TargetPolicy) -> Flight {
         let sc = &self.config.scenario;
-        let start = State::new(sc.start[0], sc.start[1], sc.start_velocity[0], sc.start_velocity[1]);
+        let start = State::new(
+            sc.start[0],
+            sc.start[1],
+            sc.start_velocity[0],
+            sc.start_velocity[1],
+        );
         let end = (sc.kind == "tracking").then(|| (policy.destination(), sc.end_tolerance_m));
         let steps = step_count(self.config.duration(), self.config.sim.dt_s);
-        fly(&self.insect, self.integrator.as_ref(), controller, policy, start, self.config.sim.dt_s, steps, end)
+        fly(
+            &self.insect,
+            self.integrator.as_ref(),
+            controller,
+            policy,
+            start,
+            self.config.sim.dt_s,
+            steps,
+            end,
+        )
     }
 }
 
@@ -118,7 +137,11 @@ pub fn reference_curve(config: &Config) -> Result<Box<dyn ReferenceCurve>, Scena
     Ok(if sc.curve == "polyline" {
         let pts = sc.points.as_deref().unwrap_or(&[]);
         Box::new(Polyline::new(pts).ok_or_else(|| {
-            ConfigError::invalid("scenario.points", pts, "at least two points, no two consecutive equal")
+            ConfigError::invalid(
+                "scenario.points",
+                pts,
+                "at least two points, no two consecutive equal",
+            )
         })?)
     } else {
         Box::new(PaperCosine::new())
@@ -127,7 +150,10 @@ pub fn reference_curve(config: &Config) -> Result<Box<dyn ReferenceCurve>, Scena
 
 /// The closed loop: `steps` steps of `dt` from `start`; with `end = Some((point, tol))`
 /// it stops after the first step whose new state is strictly within `tol` of `point`.
-#[allow(clippy::too_many_arguments, reason = "the loop's parts are passed separately so each can be swapped")]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the loop's parts are passed separately so each can be swapped"
+)]
 pub fn fly(
     insect: &Insect,
     integrator: &dyn Integrator,
@@ -156,10 +182,20 @@ pub fn fly(
         };
         let next = integrator.step_from(insect, &state, &cmd.input, dt, forces.acceleration);
         if !next.iter().all(|v| v.is_finite()) || !forces.wing.iter().all(|v| v.is_finite()) {
-            error = Some(ScenarioError::Diverged { step: k as usize, time_s: t });
+            error = Some(ScenarioError::Diverged {
+                step: k as usize,
+                time_s: t,
+            });
             break;
         }
-        records.push(Record { t, state, input: cmd.input, force: forces.wing, target, saturated: cmd.saturated });
+        records.push(Record {
+            t,
+            state,
+            input: cmd.input,
+            force: forces.wing,
+            target,
+            saturated: cmd.saturated,
+        });
         state = next;
         if let Some((point, tol)) = end
             && (Vector2::new(state[0], state[1]) - point).norm() < tol
@@ -169,7 +205,13 @@ pub fn fly(
         }
     }
     let final_time = records.len() as f64 * dt;
-    Flight { records, final_state: state, final_time, reached_end, error }
+    Flight {
+        records,
+        final_state: state,
+        final_time,
+        reached_end,
+        error,
+    }
 }
 
 /// The final state of a flight, as written to `summary.json`.
@@ -221,23 +263,45 @@ pub struct Metrics {
 
 impl Metrics {
     /// The metrics of `flight` toward `destination`, with deviations from `curve` if any.
-    pub fn new(flight: &Flight, destination: Vector2<f64>, curve: Option<&dyn ReferenceCurve>) -> Self {
+    pub fn new(
+        flight: &Flight,
+        destination: Vector2<f64>,
+        curve: Option<&dyn ReferenceCurve>,
+    ) -> Self {
         let pos = |s: &State| Vector2::new(s[0], s[1]);
         let fs = &flight.final_state;
         let final_distance_m = (pos(fs) - destination).norm();
         let within = |s: &State| (pos(s) - destination).norm() < SETTLE_RADIUS_M;
         let settle_time_s = if within(fs) {
-            let first_inside =
-                flight.records.iter().rposition(|r| !within(&r.state)).map_or(0, |i| i + 1);
-            Some(flight.records.get(first_inside).map_or(flight.final_time, |r| r.t))
+            let first_inside = flight
+                .records
+                .iter()
+                .rposition(|r| !within(&r.state))
+                .map_or(0, |i| i + 1);
+            Some(
+                flight
+                    .records
+                    .get(first_inside)
+                    .map_or(flight.final_time, |r| r.t),
+            )
         } else {
             None
         };
         let range = |f: &dyn Fn(&Record) -> f64| {
-            flight.records.iter().map(f).fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], v| [lo.min(v), hi.max(v)])
+            flight
+                .records
+                .iter()
+                .map(f)
+                .fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], v| {
+                    [lo.min(v), hi.max(v)]
+                })
         };
         let deviation = curve.map(|c| {
-            let states = flight.records.iter().map(|r| r.state).chain(std::iter::once(*fs));
+            let states = flight
+                .records
+                .iter()
+                .map(|r| r.state)
+                .chain(std::iter::once(*fs));
             let (mut max_m, mut max_x_m, mut sum2, mut n) = (0.0f64, fs[0], 0.0, 0usize);
             for s in states {
                 let d = c.distance(pos(&s));
@@ -247,11 +311,21 @@ impl Metrics {
                 sum2 += d * d;
                 n += 1;
             }
-            Deviation { max_m, rms_m: (sum2 / n as f64).sqrt(), max_x_m }
+            Deviation {
+                max_m,
+                rms_m: (sum2 / n as f64).sqrt(),
+                max_x_m,
+            }
         });
         Self {
             steps: flight.records.len(),
-            final_state: FinalState { t_s: flight.final_time, x_m: fs[0], y_m: fs[1], vx_m_s: fs[2], vy_m_s: fs[3] },
+            final_state: FinalState {
+                t_s: flight.final_time,
+                x_m: fs[0],
+                y_m: fs[1],
+                vx_m_s: fs[2],
+                vy_m_s: fs[3],
+            },
             final_distance_m,
             settle_time_s,
             theta_deg_range: range(&|r| r.input.theta.to_degrees()),

@@ -32,7 +32,11 @@ pub enum ConfigError {
 impl ConfigError {
     /// An out-of-range value.
     pub fn invalid(key: &str, value: impl std::fmt::Debug, accepted: impl Into<String>) -> Self {
-        Self::Invalid { key: key.into(), value: format!("{value:?}"), accepted: accepted.into() }
+        Self::Invalid {
+            key: key.into(),
+            value: format!("{value:?}"),
+            accepted: accepted.into(),
+        }
     }
 }
 
@@ -48,15 +52,30 @@ impl Checker {
     }
 
     fn positive(&mut self, key: &str, v: f64, unit: &str) {
-        self.check(v.is_finite() && v > 0.0, key, v, &format!("finite and > 0 {unit}"));
+        self.check(
+            v.is_finite() && v > 0.0,
+            key,
+            v,
+            &format!("finite and > 0 {unit}"),
+        );
     }
 
     fn non_negative(&mut self, key: &str, v: f64, unit: &str) {
-        self.check(v.is_finite() && v >= 0.0, key, v, &format!("finite and >= 0 {unit}"));
+        self.check(
+            v.is_finite() && v >= 0.0,
+            key,
+            v,
+            &format!("finite and >= 0 {unit}"),
+        );
     }
 
     fn within(&mut self, key: &str, v: f64, lo: f64, hi: f64, what: &str) {
-        self.check(v.is_finite() && v >= lo && v <= hi, key, v, &format!("{what} in [{lo}, {hi}]"));
+        self.check(
+            v.is_finite() && v >= lo && v <= hi,
+            key,
+            v,
+            &format!("{what} in [{lo}, {hi}]"),
+        );
     }
 
     fn one_of(&mut self, key: &str, v: &str, options: &[&str]) {
@@ -65,14 +84,24 @@ impl Checker {
 
     fn point(&mut self, key: &str, p: [f64; 2]) {
         let ok = p.iter().all(|c| c.is_finite() && c.abs() <= MAX_DISTANCE_M);
-        self.check(ok, key, p, &format!("two finite coordinates within ±{MAX_DISTANCE_M:e} m"));
+        self.check(
+            ok,
+            key,
+            p,
+            &format!("two finite coordinates within ±{MAX_DISTANCE_M:e} m"),
+        );
     }
 
     fn limits(&mut self, key_min: &str, min: f64, max: f64, lo: f64, hi: f64) {
         self.within(key_min, min, lo, hi, "degrees");
         let key_max = key_min.replace("_min_", "_max_");
         self.within(&key_max, max, lo, hi, "degrees");
-        self.check(min < max, key_min, min, &format!("less than `{key_max}` = {max}"));
+        self.check(
+            min < max,
+            key_min,
+            min,
+            &format!("less than `{key_max}` = {max}"),
+        );
     }
 }
 
@@ -92,18 +121,43 @@ impl Config {
         c.positive("wing.length_m", w.length_m, "m");
         c.positive("wing.frequency_hz", w.frequency_hz, "Hz");
         let a0 = w.feathering_amplitude_deg;
-        c.check(a0.is_finite() && a0 > 0.0 && a0 < 90.0, "wing.feathering_amplitude_deg", a0, "in (0, 90) degrees");
+        c.check(
+            a0.is_finite() && a0 > 0.0 && a0 < 90.0,
+            "wing.feathering_amplitude_deg",
+            a0,
+            "in (0, 90) degrees",
+        );
         c.one_of("wing.planform", &w.planform, &PLANFORMS);
         c.positive("wing.mean_chord_m", w.mean_chord_m, "m");
         if w.planform == "table" {
             match &w.planform_table {
-                None => c.check(false, "wing.planform_table", "missing", "a list of [r/R, c/R] when planform = \"table\""),
+                None => c.check(
+                    false,
+                    "wing.planform_table",
+                    "missing",
+                    "a list of [r/R, c/R] when planform = \"table\"",
+                ),
                 Some(t) => {
-                    c.check(!t.is_empty(), "wing.planform_table", t, "at least one point [r/R, c/R]");
+                    c.check(
+                        !t.is_empty(),
+                        "wing.planform_table",
+                        t,
+                        "at least one point [r/R, c/R]",
+                    );
                     for (k, p) in t.iter().enumerate() {
                         let key = format!("wing.planform_table[{k}]");
-                        c.check(p[0].is_finite() && (0.0..=1.0).contains(&p[0]), &key, p, "r/R in [0, 1]");
-                        c.check(p[1].is_finite() && p[1] >= 0.0, &key, p, "c/R finite and >= 0");
+                        c.check(
+                            p[0].is_finite() && (0.0..=1.0).contains(&p[0]),
+                            &key,
+                            p,
+                            "r/R in [0, 1]",
+                        );
+                        c.check(
+                            p[1].is_finite() && p[1] >= 0.0,
+                            &key,
+                            p,
+                            "c/R finite and >= 0",
+                        );
                         if k > 0 {
                             c.check(p[0] > t[k - 1][0], &key, p, "r/R strictly increasing");
                         }
@@ -111,14 +165,31 @@ impl Config {
                 }
             }
         }
-        c.within("wing.feathering_axis_chord_fraction", w.feathering_axis_chord_fraction, 0.0, 1.0, "a fraction");
-        c.within("wing.action_point_chord_fraction", w.action_point_chord_fraction, 0.0, 1.0, "a fraction");
+        c.within(
+            "wing.feathering_axis_chord_fraction",
+            w.feathering_axis_chord_fraction,
+            0.0,
+            1.0,
+            "a fraction",
+        );
+        c.within(
+            "wing.action_point_chord_fraction",
+            w.action_point_chord_fraction,
+            0.0,
+            1.0,
+            "a fraction",
+        );
         c.non_negative("wing.added_mass_coefficient", w.added_mass_coefficient, "");
 
         c.positive("air.density_kg_m3", self.air.density_kg_m3, "kg/m^3");
 
         let a = &self.aero;
-        c.check((1..=MAX_RESOLUTION).contains(&a.n_span), "aero.n_span", a.n_span, &format!("an integer in 1..={MAX_RESOLUTION}"));
+        c.check(
+            (1..=MAX_RESOLUTION).contains(&a.n_span),
+            "aero.n_span",
+            a.n_span,
+            &format!("an integer in 1..={MAX_RESOLUTION}"),
+        );
         c.check(
             (4..=MAX_RESOLUTION).contains(&a.n_tau) && a.n_tau.is_multiple_of(4),
             "aero.n_tau",
@@ -129,8 +200,20 @@ impl Config {
         c.one_of("aero.kernel", &a.kernel, &KERNELS);
 
         let k = &self.control;
-        c.limits("control.theta_min_deg", k.theta_min_deg, k.theta_max_deg, -180.0, 180.0);
-        c.limits("control.phi_min_deg", k.phi_min_deg, k.phi_max_deg, 0.0, 360.0);
+        c.limits(
+            "control.theta_min_deg",
+            k.theta_min_deg,
+            k.theta_max_deg,
+            -180.0,
+            180.0,
+        );
+        c.limits(
+            "control.phi_min_deg",
+            k.phi_min_deg,
+            k.phi_max_deg,
+            0.0,
+            360.0,
+        );
         for (n, q) in k.q_diag.iter().enumerate() {
             c.non_negative(&format!("control.q_diag[{n}]"), *q, "");
         }
@@ -138,44 +221,101 @@ impl Config {
             c.positive(&format!("control.r_diag[{n}]"), *r, "");
         }
         if let Some(q) = &k.q {
-            c.check(q.iter().flatten().all(|x| x.is_finite()), "control.q", q, "a finite 4x4 matrix");
+            c.check(
+                q.iter().flatten().all(|x| x.is_finite()),
+                "control.q",
+                q,
+                "a finite 4x4 matrix",
+            );
         }
         if let Some(r) = &k.r {
-            c.check(r.iter().flatten().all(|x| x.is_finite()), "control.r", r, "a finite 2x2 matrix");
+            c.check(
+                r.iter().flatten().all(|x| x.is_finite()),
+                "control.r",
+                r,
+                "a finite 2x2 matrix",
+            );
         }
-        c.within("control.linearization_step", k.linearization_step, 1e-7, 1e-5, "rad and m/s");
+        c.within(
+            "control.linearization_step",
+            k.linearization_step,
+            1e-7,
+            1e-5,
+            "rad and m/s",
+        );
 
         let s = &self.sim;
-        c.check(s.dt_s.is_finite() && s.dt_s > 0.0 && s.dt_s <= 1.0, "sim.dt_s", s.dt_s, "in (0, 1] s");
+        c.check(
+            s.dt_s.is_finite() && s.dt_s > 0.0 && s.dt_s <= 1.0,
+            "sim.dt_s",
+            s.dt_s,
+            "in (0, 1] s",
+        );
         let d = self.duration();
         c.positive("sim.duration_s", d, "s");
         if s.dt_s > 0.0 && d.is_finite() {
             let steps = d / s.dt_s;
-            c.check(steps <= MAX_STEPS, "sim.duration_s", d, &format!("at most {MAX_STEPS:e} steps of sim.dt_s = {} s", s.dt_s));
+            c.check(
+                steps <= MAX_STEPS,
+                "sim.duration_s",
+                d,
+                &format!("at most {MAX_STEPS:e} steps of sim.dt_s = {} s", s.dt_s),
+            );
         }
         c.one_of("sim.integrator", &s.integrator, &INTEGRATORS);
 
         let sc = &self.scenario;
         let name_ok = !sc.name.is_empty()
             && sc.name.len() <= 100
-            && sc.name.chars().all(|ch| ch.is_ascii_alphanumeric() || "-_.".contains(ch))
+            && sc
+                .name
+                .chars()
+                .all(|ch| ch.is_ascii_alphanumeric() || "-_.".contains(ch))
             && !sc.name.starts_with('.');
-        c.check(name_ok, "scenario.name", &sc.name, "1-100 characters from A-Z a-z 0-9 - _ . (a folder name)");
+        c.check(
+            name_ok,
+            "scenario.name",
+            &sc.name,
+            "1-100 characters from A-Z a-z 0-9 - _ . (a folder name)",
+        );
         c.one_of("scenario.kind", &sc.kind, &KINDS);
         c.point("scenario.start", sc.start);
-        let v_ok = sc.start_velocity.iter().all(|v| v.is_finite() && v.abs() <= 1e3);
-        c.check(v_ok, "scenario.start_velocity", sc.start_velocity, "two finite components within ±1000 m/s");
+        let v_ok = sc
+            .start_velocity
+            .iter()
+            .all(|v| v.is_finite() && v.abs() <= 1e3);
+        c.check(
+            v_ok,
+            "scenario.start_velocity",
+            sc.start_velocity,
+            "two finite components within ±1000 m/s",
+        );
         c.point("scenario.target", sc.target);
         c.one_of("scenario.curve", &sc.curve, &CURVES);
         if sc.kind == "tracking" && sc.curve == "polyline" {
             match &sc.points {
-                None => c.check(false, "scenario.points", "missing", "a list of at least two [x, y] points when curve = \"polyline\""),
+                None => c.check(
+                    false,
+                    "scenario.points",
+                    "missing",
+                    "a list of at least two [x, y] points when curve = \"polyline\"",
+                ),
                 Some(pts) => {
-                    c.check(pts.len() >= 2, "scenario.points", pts, "at least two [x, y] points");
+                    c.check(
+                        pts.len() >= 2,
+                        "scenario.points",
+                        pts,
+                        "at least two [x, y] points",
+                    );
                     for (k, p) in pts.iter().enumerate() {
                         c.point(&format!("scenario.points[{k}]"), *p);
                         if k > 0 {
-                            c.check(*p != pts[k - 1], &format!("scenario.points[{k}]"), p, "a point different from the previous one");
+                            c.check(
+                                *p != pts[k - 1],
+                                &format!("scenario.points[{k}]"),
+                                p,
+                                "a point different from the previous one",
+                            );
                         }
                     }
                 }
