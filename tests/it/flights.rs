@@ -33,6 +33,29 @@ fn decimated(flight: &Flight) -> String {
     out
 }
 
+/// The summary for a snapshot: 6 significant digits, with the rounding-level parts of the
+/// gain (the CARE residual, and gain entries that are zero by symmetry) checked here and
+/// replaced, so that a more accurate CARE solver does not churn the snapshot.
+fn summary_snapshot(summary: &serde_json::Value) -> serde_json::Value {
+    let mut v = rounded(summary);
+    let residual = summary["gain"]["care_residual"].as_f64().unwrap();
+    assert!(residual < 1e-12, "CARE residual {residual}");
+    v["gain"]["care_residual"] = serde_json::json!("< 1e-12");
+    let k = summary["gain"]["k"].as_array().unwrap();
+    v["gain"]["k"] = k
+        .iter()
+        .map(|row| {
+            row.as_array()
+                .unwrap()
+                .iter()
+                .map(|x| (x.as_f64().unwrap() * 1e6).round() / 1e6)
+                .collect()
+        })
+        .collect::<Vec<Vec<f64>>>()
+        .into();
+    v
+}
+
 fn provenance() -> Provenance {
     Provenance {
         version: "test".into(),
@@ -46,7 +69,7 @@ fn snapshot_point_to_point() {
     insta::assert_snapshot!("point_to_point_trajectory", decimated(&flight));
     insta::assert_json_snapshot!(
         "point_to_point_summary",
-        rounded(&summary_json(&setup, &flight, &metrics, &provenance()))
+        summary_snapshot(&summary_json(&setup, &flight, &metrics, &provenance()))
     );
 }
 
@@ -56,7 +79,7 @@ fn snapshot_tracking() {
     insta::assert_snapshot!("tracking_trajectory", decimated(&flight));
     insta::assert_json_snapshot!(
         "tracking_summary",
-        rounded(&summary_json(&setup, &flight, &metrics, &provenance()))
+        summary_snapshot(&summary_json(&setup, &flight, &metrics, &provenance()))
     );
 }
 
