@@ -48,7 +48,7 @@ fn summary_snapshot(summary: &serde_json::Value) -> serde_json::Value {
             row.as_array()
                 .unwrap()
                 .iter()
-                .map(|x| (x.as_f64().unwrap() * 1e6).round() / 1e6)
+                .map(|x| (x.as_f64().unwrap() * 1e6).round() / 1e6 + 0.0)
                 .collect()
         })
         .collect::<Vec<Vec<f64>>>()
