@@ -8,10 +8,11 @@
 //! shows strip samples per second).
 
 use std::hint::black_box;
+use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::Vector2;
-use vinsect_bem::{AeroModel, AeroParams, Elliptic, Kernel};
+use vinsect_bem::{AeroModel, AeroParams, Elliptic, FastBladeElement, Kernel};
 use vinsect_kinematics::Sinusoidal;
 
 fn model(kernel: Kernel, n_span: usize, n_tau: usize) -> Box<dyn AeroModel> {
@@ -48,6 +49,14 @@ fn defaults(c: &mut Criterion) {
             });
         }
     }
+    // The fast kernel's portable path (what a CPU without AVX2 + FMA runs; same bits).
+    let kin = Sinusoidal::new(202.0, 55f64.to_radians()).unwrap();
+    let wing = Elliptic::new(2.5e-3, 0.8e-3).unwrap();
+    let portable = FastBladeElement::new(&kin, &wing, AeroParams::default(), 64).unwrap();
+    let (_, v, theta, phi) = conditions()[0];
+    group.bench_function("fast-portable hover", |b| {
+        b.iter(|| portable.wing_force_portable(black_box(v), black_box(theta), black_box(phi)))
+    });
     group.finish();
 }
 
@@ -55,6 +64,9 @@ fn cost(c: &mut Criterion) {
     let (_, v, theta, phi) = conditions()[1];
     for kernel in Kernel::ALL {
         let mut group = c.benchmark_group(format!("cost {}", kernel.name()));
+        group
+            .warm_up_time(Duration::from_secs(1))
+            .measurement_time(Duration::from_secs(2));
         if kernel == Kernel::Scalar {
             group.sample_size(20);
         }

@@ -1,22 +1,29 @@
 //! A fast kernel for the cycle-averaged force of [`BladeElement`] with Dickinson's
-//! coefficients: the same arithmetic as the scalar loop, restructured into
-//! structure-of-arrays and vectorised with `pulp` (AVX2 + FMA when the running CPU has
-//! them, detected at run time; a portable lane-by-lane fallback otherwise).
+//! coefficients: the strip sums in structure-of-arrays form over the cycle samples,
+//! branch-free, vectorised with `pulp` (AVX2 + FMA, 4 doubles, when the running CPU has
+//! them, detected at run time; otherwise a portable lane-by-lane path with the same bits,
+//! which is slower than the scalar kernel). Performance figures: docs/performance.md.
 //!
-//! What is the same as [`BladeElement::wing_force`], operation for operation: the strip
-//! velocity u, |u|², |u|, û, ĉ·û, ĉ·ŵ, the lift-sign tie rule |(ĉ·û)(ĉ·ŵ)| < 1e-12 → 0,
-//! the |u| = 0 rule, the coefficient arguments 2.13 α_e − 7.2° and 2.04 α_e − 9.82°, and
-//! the force components. What differs:
+//! Computed exactly as in `BladeElement::strip_force`, operation for operation: the strip
+//! velocity u = (u_s, u_n), |u|² and |u| (so the |u| = 0 rule is the same), and the
+//! lift-sign decision, including the tie rule |(ĉ·û)(ĉ·ŵ)| < 1e-12 → 0 (see
+//! [`lift_sign`]). Different in the last bits:
 //!
-//! - `atan2`, `sin` and `cos` are polynomials here (module `vmath`), accurate to a few
-//!   ulps on the ranges used, instead of libm's;
-//! - the sums over strips and samples are taken in another order (eight interleaved
-//!   partial sums over the cycle samples, reduced pairwise at the end).
+//! - α_e = atan2(|c_w'|, |c_u'|) from the unnormalised c' = |u|·(ĉ·û, ĉ·ŵ), by an
+//!   octant-reduced polynomial (≤ 1.3 ulps from libm's), instead of libm's `atan2` of the
+//!   normalised pair;
+//! - sin(2.13 α_e − 7.2°) and cos(2.04 α_e − 9.82°) as cos and sin of
+//!   w = slope·α_e − (phase + π/2), |w| ≤ 1.75, by polynomials (≤ 2 units of 2⁻⁵³);
+//! - the force as ½ρcΔr·|u|·(s·C_L·(u_n, −u_s) − C_D·(u_s, u_n)), without dividing by
+//!   |u|;
+//! - the order of the sums: eight partial sums, sample j of every strip going to sum
+//!   j mod 8, reduced pairwise at the end; the added mass summed separately.
 //!
-//! Both change only the last bits: the forces agree with the scalar kernel to far better
-//! than 1e-12 relative (tests in `fast_tests.rs`). The result does not depend on the
-//! SIMD width the CPU offers: every lane performs the same IEEE operations and the eight
-//! partial sums are fixed, so AVX2, AVX-512 and the fallback give identical bits.
+//! The forces agree with the scalar kernel to better than 1e-12 relative (tests in
+//! `fast/tests.rs`; observed ≈ 1e-15). The bits do not depend on the SIMD width pulp
+//! picks (1, 2, 4 or 8 doubles): every lane performs the same IEEE operations in the same
+//! order and the eight partial sums are fixed, so the AVX2 and portable paths agree bit
+//! for bit (tested).
 
 use nalgebra::{Matrix2, Vector2};
 use pulp::{Arch, Simd, WithSimd};
@@ -76,8 +83,9 @@ impl Kernel {
 /// the same on every machine.
 const LANES: usize = 8;
 
-/// Per-sample data of the cycle table in structure-of-arrays form, padded to a
-/// multiple of [`LANES`] with rows marked invalid.
+/// Per-sample data of the cycle table in structure-of-arrays form (what does not depend
+/// on the flight state, computed once per configuration), padded to a multiple of
+/// [`LANES`] with rows marked invalid.
 #[derive(Debug, Clone)]
 struct Rows {
     /// ds/dτ (1/s).
@@ -90,6 +98,8 @@ struct Rows {
     sin: Vec<f64>,
     /// 1 for a sample of the cycle, 0 for padding.
     valid: Vec<f64>,
+    /// Whether there is padding (N_τ not a multiple of [`LANES`]).
+    padded: bool,
 }
 
 /// The blade-element model of [`BladeElement`] (Dickinson's coefficients) with a fast
@@ -129,6 +139,7 @@ impl FastBladeElement {
             cos: column(&|r| r.cos_feather, 1.0),
             sin: column(&|r| r.sin_feather, 0.0),
             valid: column(&|_| 1.0, 0.0),
+            padded: padded > rows.len(),
         };
         Self {
             model,
@@ -211,12 +222,14 @@ impl WithSimd for StripSums<'_> {
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, simd: S) -> [f64; 2] {
-        // One block of LANES samples is N vectors of the machine's width; P = 2N vectors
-        // (two blocks) are processed together.
+        // One block of LANES samples is N vectors of the machine's width; P vectors (two
+        // blocks; one on the portable path) are interleaved, so that several samples'
+        // long dependency chains overlap (P = 4 vectors measured best for AVX2: 5.2 µs
+        // against 6.3 µs for P = 2 and 19 µs for P = 8, which spills).
         match S::F64_LANES {
             1 => self.run::<S, 8, 8>(simd),
             2 => self.run::<S, 4, 8>(simd),
-            4 => self.run::<S, 2, 2>(simd),
+            4 => self.run::<S, 2, 4>(simd),
             8 => self.run::<S, 1, 2>(simd),
             w => unreachable!("SIMD width {w} does not divide {LANES}"),
         }
@@ -237,7 +250,13 @@ impl StripSums<'_> {
             S::as_simd_f64s(&self.rows.valid).0,
         ];
         let n_vectors = rows[0].len();
-        let whole = n_vectors - n_vectors % P;
+        // Only the last block can hold padding rows; it alone is multiplied by `valid`.
+        let unmasked = if self.rows.padded {
+            n_vectors - N
+        } else {
+            n_vectors
+        };
+        let whole = unmasked - unmasked % P;
         let zero = simd.splat_f64s(0.0);
         let mut acc = Accumulators::<S, N> {
             s: [zero; N],
@@ -255,10 +274,13 @@ impl StripSums<'_> {
                 v_n: self.v_n,
             };
             for start in (0..whole).step_by(P) {
-                sample_forces(Ctx::<S, P>(simd), &c, &rows, start, &mut acc);
+                sample_forces::<S, P, N, false>(Ctx(simd), &c, &rows, start, &mut acc);
             }
-            for start in (whole..n_vectors).step_by(N) {
-                sample_forces(Ctx::<S, N>(simd), &c, &rows, start, &mut acc);
+            for start in (whole..unmasked).step_by(N) {
+                sample_forces::<S, N, N, false>(Ctx(simd), &c, &rows, start, &mut acc);
+            }
+            if unmasked < n_vectors {
+                sample_forces::<S, N, N, true>(Ctx(simd), &c, &rows, unmasked, &mut acc);
             }
         }
         let lanes = |acc: &[S::f64s; N]| -> f64 {
@@ -297,9 +319,10 @@ struct StripConsts {
 ///
 /// and the lift-sign tie rule is decided exactly as the scalar kernel decides it (see
 /// [`lift_sign`]). Where |u| = 0 the force is 0 (the arctangent's denominator is kept
-/// off zero so that nothing is NaN); padding rows are multiplied by 0.
+/// off zero so that nothing is NaN); with `MASKED`, the samples are multiplied by the
+/// rows' `valid` (0 for padding).
 #[inline(always)]
-fn sample_forces<S: Simd, const K: usize, const N: usize>(
+fn sample_forces<S: Simd, const K: usize, const N: usize, const MASKED: bool>(
     c: Ctx<S, K>,
     strip: &StripConsts,
     rows: &[&[S::f64s]; 5],
@@ -308,7 +331,7 @@ fn sample_forces<S: Simd, const K: usize, const N: usize>(
 ) {
     let load = |column: &[S::f64s]| -> F<S, K> { column[start..start + K].try_into().unwrap() };
     let (stroke_rate, feather_rate) = (load(rows[0]), load(rows[1]));
-    let (ca, sa, valid) = (load(rows[2]), load(rows[3]), load(rows[4]));
+    let (ca, sa) = (load(rows[2]), load(rows[3]));
     let v_t = c.mul(c.splat(strip.r_phi), stroke_rate);
     let v_r = c.mul(c.splat(strip.neg_lever), feather_rate);
     let u_s = c.add(c.add(v_t, c.mul(v_r, ca)), c.splat(strip.v_s));
@@ -339,7 +362,11 @@ fn sample_forces<S: Simd, const K: usize, const N: usize>(
     // C_L > 0 on [0, π/2]: the signed lift coefficient is C_L with the product's sign
     // bit, or 0 on a tie.
     let lift = c.select(keep, c.or(cl, sign_bit), c.splat(0.0));
-    let scale = c.mul(c.splat(strip.pressure), c.mul(speed, valid));
+    let scale = if MASKED {
+        c.mul(c.splat(strip.pressure), c.mul(speed, load(rows[4])))
+    } else {
+        c.mul(c.splat(strip.pressure), speed)
+    };
     let su_s = c.mul(scale, u_s);
     let su_n = c.mul(scale, u_n);
     // dF_s = scale·(lift·u_n − C_D·u_s), dF_n = −scale·(lift·u_s + C_D·u_n).

@@ -148,53 +148,78 @@ mod kernel_tests {
         assert!(kernel(&config).is_err());
     }
 
-    /// The paper's point-to-point flight (first 2 s) with the fast kernel stays within
-    /// 1e-12 relative of the scalar one under the same controller. (Each kernel's own
-    /// hover design differs by ≈ 1e-10: the central differences of the linearisation,
-    /// step 1e-6, amplify the last-bit differences of the forces; docs/performance.md.)
+    /// The largest relative difference between two flights' states, per component
+    /// (relative to the component's largest magnitude in the first flight).
+    fn state_difference(a: &crate::sim::Flight, b: &crate::sim::Flight) -> f64 {
+        assert_eq!(a.records.len(), b.records.len());
+        (0..4)
+            .map(|i| {
+                let scale = a
+                    .records
+                    .iter()
+                    .map(|r| r.state[i].abs())
+                    .fold(0.0, f64::max);
+                let diff = a
+                    .records
+                    .iter()
+                    .zip(&b.records)
+                    .map(|(x, y)| (x.state[i] - y.state[i]).abs())
+                    .fold(0.0, f64::max);
+                diff / scale
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// The paper's point-to-point flight with the fast kernel stays within 1e-12
+    /// relative of the scalar one under the same controller. With each kernel's own hover
+    /// design the flights differ by ≈ 1e-10: the central differences of the
+    /// linearisation (step 1e-6) amplify the last-bit differences of the forces into the
+    /// gain (printed with `--nocapture`; docs/performance.md quotes both).
     #[test]
     fn fast_flight_follows_the_scalar_flight() {
         use crate::sim::{Setup, fly};
         use vinsect_dynamics::{State, step_count};
-        let mut config = crate::presets::load("paper-point-to-point").unwrap();
-        config.sim.duration_s = Some(2.0);
+        let config = crate::presets::load("paper-point-to-point").unwrap();
         let setup = Setup::new(&config).unwrap();
         let cfg = &setup.config;
         let steps = step_count(cfg.duration(), cfg.sim.dt_s);
         let start = State::new(cfg.scenario.start[0], cfg.scenario.start[1], 0.0, 0.0);
-        let flights: Vec<_> = ["scalar", "fast"]
-            .map(|name| {
-                let mut c = cfg.clone();
-                c.aero.kernel = name.into();
-                let insect = insect(&c).unwrap();
-                let mut policy = setup.policy().unwrap();
-                fly(
-                    &insect,
-                    setup.integrator.as_ref(),
-                    &setup.controller(),
-                    policy.as_mut(),
-                    start,
-                    cfg.sim.dt_s,
-                    steps,
-                    None,
-                )
-            })
-            .into();
-        let (a, b) = (&flights[0], &flights[1]);
-        assert_eq!(a.records.len(), b.records.len());
-        for i in 0..4 {
-            let scale = a
-                .records
-                .iter()
-                .map(|r| r.state[i].abs())
-                .fold(0.0, f64::max);
-            let diff = a
-                .records
-                .iter()
-                .zip(&b.records)
-                .map(|(x, y)| (x.state[i] - y.state[i]).abs())
-                .fold(0.0, f64::max);
-            assert!(diff <= 1e-12 * scale, "state[{i}]: {diff:e} of {scale:e}");
-        }
+        let fast_config = |c: &Config| {
+            let mut c = c.clone();
+            c.aero.kernel = "fast".into();
+            c
+        };
+        let scalar = setup.fly().unwrap();
+        let insect = insect(&fast_config(cfg)).unwrap();
+        let mut policy = setup.policy().unwrap();
+        let same_gain = fly(
+            &insect,
+            setup.integrator.as_ref(),
+            &setup.controller(),
+            policy.as_mut(),
+            start,
+            cfg.sim.dt_s,
+            steps,
+            None,
+        );
+        let own_setup = Setup::new(&fast_config(&config)).unwrap();
+        let own_gain = own_setup.fly().unwrap();
+        let k = &setup.design.care.k;
+        let k_fast = &own_setup.design.care.k;
+        let entries = || (0..2).flat_map(|i| (0..4).map(move |j| (i, j)));
+        let k_max = entries().map(|e| k[e].abs()).fold(0.0, f64::max);
+        let gain = entries()
+            .map(|e| (k[e] - k_fast[e]).abs())
+            .fold(0.0, f64::max)
+            / k_max;
+        let (same, own) = (
+            state_difference(&scalar, &same_gain),
+            state_difference(&scalar, &own_gain),
+        );
+        eprintln!(
+            "same controller: {same:.1e}; own design: {own:.1e} (gain: max |ΔK_ij| / max |K_ij| = {gain:.1e})"
+        );
+        assert!(same <= 1e-12, "same controller: {same:e}");
+        assert!(own <= 1e-7, "own design: {own:e}");
     }
 }

@@ -119,6 +119,16 @@ fn special_cases() {
     assert_eq!(s.wing_force(Vector2::zeros(), 0.3, 0.0), Vector2::zeros());
     assert_eq!(f.wing_force(Vector2::zeros(), 0.3, 0.0), Vector2::zeros());
 }
+/// A non-finite input gives a non-finite force with both kernels.
+#[test]
+fn nan_propagates() {
+    let (s, f) = pair(AeroParams::default(), 64, &elliptic());
+    let v = Vector2::new(f64::NAN, 0.0);
+    assert!(s.wing_force(v, 0.1, 1.5).x.is_nan());
+    assert!(f.wing_force(v, 0.1, 1.5).x.is_nan());
+    assert!(f.wing_force(Vector2::zeros(), f64::NAN, 1.5).x.is_nan());
+}
+
 const PI_LIMIT: f64 = std::f64::consts::PI;
 
 const LIFT_PHASE_DEG: f64 = 7.2;
@@ -208,4 +218,112 @@ fn kernel_names_round_trip() {
     }
     assert_eq!(Kernel::from_name("gpu"), None);
     assert_eq!(Kernel::default(), Kernel::Scalar);
+}
+
+/// The scalar kernel's lift sign (`BladeElement::strip_force`), for one sample.
+fn scalar_sign(u_s: f64, u_n: f64, sa: f64, ca: f64) -> f64 {
+    let speed = (u_s * u_s + u_n * u_n).sqrt();
+    let (uh_s, uh_n) = (u_s / speed, u_n / speed);
+    let (wh_s, wh_n) = (uh_n, -uh_s);
+    let c_u = sa * uh_s - ca * uh_n;
+    let c_w = sa * wh_s - ca * wh_n;
+    let prod = c_u * c_w;
+    if prod.abs() < LIFT_SIGN_TIE {
+        0.0
+    } else {
+        prod.signum()
+    }
+}
+
+/// The fast kernel's lift sign, for one sample, with the kernel's own operations.
+fn fast_sign(u_s: f64, u_n: f64, sa: f64, ca: f64) -> f64 {
+    let c = Ctx::<Scalar, 1>(Scalar);
+    let u2 = u_s * u_s + u_n * u_n;
+    let c_u = (-ca).mul_add(u_n, sa * u_s);
+    let c_w = sa.mul_add(u_n, ca * u_s);
+    let (sign_bit, keep) = lift_sign(
+        c,
+        [[u_s], [u_n], [u2], [u2.sqrt()], [sa], [ca]],
+        [c_u],
+        [c_w],
+    );
+    if !keep[0] {
+        0.0
+    } else {
+        f64::from_bits(sign_bit[0].to_bits() | 1f64.to_bits())
+    }
+}
+
+/// Directions of the strip velocity with |(ĉ·û)(ĉ·ŵ)| within ±3 % of the tie threshold,
+/// in all four quadrants, at speeds from 1e-6 to 100 m/s: the fast kernel decides the
+/// lift sign exactly as the scalar kernel, on both sides of the threshold.
+#[test]
+fn lift_sign_tie_rule_is_exact() {
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut uniform = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (mut ties, mut signs) = (0, 0);
+    for k in 0..200_000 {
+        let feather = -3.2 + 6.4 * uniform();
+        let (sa, ca) = feather.sin_cos();
+        // The angle a from û to ĉ is ±1e-12 (1 + relative) off a multiple of π/2.
+        let relative = 0.06 * (uniform() - 0.5);
+        let off = LIFT_SIGN_TIE * (1.0 + relative) * if k % 2 == 0 { -1.0 } else { 1.0 };
+        let a = (k % 4) as f64 * FRAC_PI_2 + off;
+        // ĉ = (sin α', −cos α') is at angle α' − π/2; û is at that angle minus a.
+        let beta = feather - FRAC_PI_2 - a;
+        let speed = 10f64.powf(-6.0 + 8.0 * uniform());
+        let (u_n, u_s) = (speed * beta.sin(), speed * beta.cos());
+        let expected = scalar_sign(u_s, u_n, sa, ca);
+        assert_eq!(
+            fast_sign(u_s, u_n, sa, ca),
+            expected,
+            "u = ({u_s:e}, {u_n:e}), α' = {feather}"
+        );
+        if expected == 0.0 {
+            ties += 1
+        } else {
+            signs += 1
+        }
+    }
+    assert!(
+        ties > 50_000 && signs > 50_000,
+        "{ties} ties, {signs} signs"
+    );
+}
+
+/// The agreement observed over 5000 random conditions of the flight envelope at the
+/// defaults (printed with `--nocapture`; docs/performance.md quotes it): well inside
+/// the 1e-12 of the requirement.
+#[test]
+fn observed_agreement() {
+    let (s, f) = pair(AeroParams::default(), 64, &elliptic());
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut uniform = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (mut worst, mut worst_component): (f64, f64) = (0.0, 0.0);
+    for _ in 0..5000 {
+        let theta = (-90.0 + 180.0 * uniform()).to_radians();
+        let phi = (180.0 * uniform()).to_radians();
+        let v = Vector2::new(-3.0 + 6.0 * uniform(), -3.0 + 6.0 * uniform());
+        let (a, b) = (s.wing_force(v, theta, phi), f.wing_force(v, theta, phi));
+        worst = worst.max(relative_difference(b, a));
+        for i in 0..2 {
+            if a[i].abs() >= 0.01 * a.norm() {
+                worst_component = worst_component.max((a[i] - b[i]).abs() / a[i].abs());
+            }
+        }
+    }
+    eprintln!(
+        "max |ΔF|/|F| = {worst:.2e}; max |ΔF_i|/|F_i| over components ≥ 1 % of |F| = {worst_component:.2e}"
+    );
+    assert!(worst <= 1e-13 && worst_component <= 1e-12);
 }

@@ -181,27 +181,15 @@ impl<S: Simd, const K: usize> Ctx<S, K> {
         self.0.first_true_m64s(all) < S::F64_LANES
     }
 
-    /// The polynomial with `coefficients` (highest degree first) at x, by Estrin's
-    /// scheme (short dependency chains).
+    /// The polynomial with `coefficients` (highest degree first) at x, by Horner's
+    /// scheme (fewest operations; the K interleaved vectors supply the parallelism).
     #[inline(always)]
     pub(crate) fn poly<const N: usize>(self, x: F<S, K>, coefficients: &[f64; N]) -> F<S, K> {
-        let mut terms: [F<S, K>; N] = std::array::from_fn(|i| self.splat(coefficients[N - 1 - i]));
-        let mut len = N;
-        let mut power = x;
-        while len > 1 {
-            let half = len / 2;
-            for i in 0..half {
-                terms[i] = self.fma(terms[2 * i + 1], power, terms[2 * i]);
-            }
-            if len % 2 == 1 {
-                terms[half] = terms[len - 1];
-            }
-            len = half + len % 2;
-            if len > 1 {
-                power = self.mul(power, power);
-            }
+        let mut acc = self.splat(coefficients[0]);
+        for &c in &coefficients[1..] {
+            acc = self.fma(acc, x, self.splat(c));
         }
-        terms[0]
+        acc
     }
 
     /// α_e = min(|a|, π − |a|) with a = atan2(c_w, c_u), i.e. atan2(|c_w|, |c_u|) ∈
