@@ -5,7 +5,6 @@ use std::path::PathBuf;
 use clap::Args;
 use nalgebra::Vector2;
 use serde_json::json;
-use vinsect_bem::AeroModel;
 use vinsect_scenario::output::{
     Provenance, design_json, scenario_toml, summary_json, trajectory_csv,
 };
@@ -65,7 +64,7 @@ pub fn forces(args: &ForcesArgs) -> Result<(), CliError> {
         }
     }
     let config = load_config(args.config.as_ref())?;
-    let aero = build::blade_element(&config)?;
+    let aero = build::aero_model(&config)?;
     let v = Vector2::new(args.vx, args.vy);
     let f = aero.wing_force(v, args.theta_deg.to_radians(), args.phi_deg.to_radians());
     if args.json {

@@ -171,55 +171,30 @@ mod kernel_tests {
     }
 
     /// The paper's point-to-point flight with the fast kernel stays within 1e-12
-    /// relative of the scalar one under the same controller. With each kernel's own hover
-    /// design the flights differ by ≈ 1e-10: the central differences of the
-    /// linearisation (step 1e-6) amplify the last-bit differences of the forces into the
-    /// gain (printed with `--nocapture`; docs/performance.md quotes both).
+    /// relative of the scalar one: `Setup::new` designs the hover controller with the
+    /// scalar kernel whatever the flight's kernel, so both flights share the gain, and
+    /// only the forces' last bits differ. (Designed with the fast kernel, the gain would
+    /// differ by ≈ 1e-10: the central differences of the linearisation, step 1e-6, amplify
+    /// the forces' last-bit differences; docs/performance.md.)
     #[test]
     fn fast_flight_follows_the_scalar_flight() {
-        use crate::sim::{Setup, fly};
-        use vinsect_dynamics::{State, step_count};
-        let config = crate::presets::load("paper-point-to-point").unwrap();
-        let setup = Setup::new(&config).unwrap();
-        let cfg = &setup.config;
-        let steps = step_count(cfg.duration(), cfg.sim.dt_s);
-        let start = State::new(cfg.scenario.start[0], cfg.scenario.start[1], 0.0, 0.0);
-        let fast_config = |c: &Config| {
-            let mut c = c.clone();
-            c.aero.kernel = "fast".into();
-            c
-        };
-        let scalar = setup.fly().unwrap();
-        let insect = insect(&fast_config(cfg)).unwrap();
-        let mut policy = setup.policy().unwrap();
-        let same_gain = fly(
-            &insect,
-            setup.integrator.as_ref(),
-            &setup.controller(),
-            policy.as_mut(),
-            start,
-            cfg.sim.dt_s,
-            steps,
-            None,
-        );
-        let own_setup = Setup::new(&fast_config(&config)).unwrap();
-        let own_gain = own_setup.fly().unwrap();
-        let k = &setup.design.care.k;
-        let k_fast = &own_setup.design.care.k;
-        let entries = || (0..2).flat_map(|i| (0..4).map(move |j| (i, j)));
-        let k_max = entries().map(|e| k[e].abs()).fold(0.0, f64::max);
-        let gain = entries()
-            .map(|e| (k[e] - k_fast[e]).abs())
-            .fold(0.0, f64::max)
-            / k_max;
-        let (same, own) = (
-            state_difference(&scalar, &same_gain),
-            state_difference(&scalar, &own_gain),
-        );
-        eprintln!(
-            "same controller: {same:.1e}; own design: {own:.1e} (gain: max |ΔK_ij| / max |K_ij| = {gain:.1e})"
-        );
-        assert!(same <= 1e-12, "same controller: {same:e}");
-        assert!(own <= 1e-7, "own design: {own:e}");
+        use crate::sim::Setup;
+        for preset in ["paper-point-to-point", "paper-tracking"] {
+            let with_kernel = |kernel: &str| {
+                let mut c = crate::presets::load(preset).unwrap();
+                c.aero.kernel = kernel.into();
+                Setup::new(&c).unwrap()
+            };
+            let (scalar, fast) = (with_kernel("scalar"), with_kernel("fast"));
+            assert_eq!(scalar.design.care.k, fast.design.care.k, "the same gain");
+            assert_eq!(
+                scalar.design.trim.phi, fast.design.trim.phi,
+                "the same trim"
+            );
+            let (a, b) = (scalar.fly().unwrap(), fast.fly().unwrap());
+            let d = state_difference(&a, &b);
+            eprintln!("{preset}: fast vs scalar kernel, largest relative state difference {d:.1e}");
+            assert!(d <= 1e-12, "{preset}: {d:e}");
+        }
     }
 }

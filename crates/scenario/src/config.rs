@@ -145,7 +145,7 @@ impl Default for AeroConfig {
             rotational_velocity: true,
             added_mass: true,
             coefficients: "dickinson".into(),
-            kernel: "scalar".into(),
+            kernel: "fast".into(),
         }
     }
 }

@@ -61,11 +61,23 @@ pub struct Setup {
 
 impl Setup {
     /// Builds the layers and the hover design of `config` (validated first).
+    ///
+    /// The hover design (trim, linearisation, gain) always uses the scalar force kernel,
+    /// whatever `aero.kernel` says; the flight uses the configured kernel. The central
+    /// differences of the linearisation (step 1e-6) would turn the fast kernel's last-bit
+    /// differences into gain differences of ≈ 1e-10, whereas with the design fixed a flight
+    /// with the fast kernel stays within ≈ 1e-15 of the scalar flight (docs/performance.md).
     pub fn new(config: &Config) -> Result<Self, ScenarioError> {
         config.validate()?;
         let config = config.resolved();
         let insect = build::insect(&config)?;
-        let design = hover::design(&config, &insect)?;
+        let design = if config.aero.kernel == "scalar" {
+            hover::design(&config, &insect)?
+        } else {
+            let mut scalar = config.clone();
+            scalar.aero.kernel = "scalar".into();
+            hover::design(&config, &build::insect(&scalar)?)?
+        };
         let integrator = build::integrator(&config)?;
         Ok(Self {
             config,
