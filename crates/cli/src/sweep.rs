@@ -569,3 +569,13 @@ pub fn sweep_merge(args: &SweepMergeArgs) -> Result<(), CliError> {
     );
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    /// The sweep writer and the sweep plotter name the metric columns alike (the two
+    /// crates do not depend on each other, so the binary checks it).
+    #[test]
+    fn sweep_metrics_are_the_ones_the_plotter_knows() {
+        assert_eq!(vinsect_scenario::sweep::METRICS, vinsect_plot::KNOWN_METRICS);
+    }
+}
