@@ -576,6 +576,9 @@ mod tests {
     /// crates do not depend on each other, so the binary checks it).
     #[test]
     fn sweep_metrics_are_the_ones_the_plotter_knows() {
-        assert_eq!(vinsect_scenario::sweep::METRICS, vinsect_plot::KNOWN_METRICS);
+        assert_eq!(
+            vinsect_scenario::sweep::METRICS,
+            vinsect_plot::KNOWN_METRICS
+        );
     }
 }
