@@ -549,6 +549,25 @@ struct Eval {
     v: Dense,
 }
 
+impl Eval {
+    /// The evaluation with its residual norm (a non-finite norm counts as infinite).
+    fn new(res: Dense, scale: f64, k: Dense, v: Dense) -> Self {
+        let res_norm = res.norm_l2();
+        let res_norm = if res_norm.is_finite() {
+            res_norm
+        } else {
+            f64::INFINITY
+        };
+        Self {
+            res,
+            res_norm,
+            scale,
+            k,
+            v,
+        }
+    }
+}
+
 impl Riccati<'_> {
     fn eval(&self, p: &Dense) -> Eval {
         let n = self.a.nrows();
@@ -569,18 +588,7 @@ impl Riccati<'_> {
         });
         res.symmetrize();
         let scale = frob(self.q) + 2.0 * frob(self.a) * p.norm_l2() + v.norm_l2() * k.norm_l2();
-        let res_norm = res.norm_l2();
-        Eval {
-            res,
-            res_norm: if res_norm.is_finite() {
-                res_norm
-            } else {
-                f64::INFINITY
-            },
-            scale,
-            k,
-            v,
-        }
+        Eval::new(res, scale, k, v)
     }
 
     /// A − BK = A − GP.
@@ -696,18 +704,7 @@ impl Scaled {
         let k = Dense::from_fn(ev.k.nrows(), ev.k.ncols(), |l, j| ev.k[(l, j)] / d[j]);
         let v = Dense::from_fn(ev.v.nrows(), ev.v.ncols(), |l, j| rho * ev.v[(l, j)] / d[j]);
         let scale = prob.q_norm + 2.0 * prob.a_norm * p.norm_l2() + v.norm_l2() * k.norm_l2();
-        let res_norm = res.norm_l2();
-        Eval {
-            res,
-            res_norm: if res_norm.is_finite() {
-                res_norm
-            } else {
-                f64::INFINITY
-            },
-            scale,
-            k,
-            v,
-        }
+        Eval::new(res, scale, k, v)
     }
 
     /// P = ρD⁻¹P̃D⁻¹ (exact: powers of two).
