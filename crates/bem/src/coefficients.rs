@@ -23,14 +23,14 @@ pub trait ForceCoefficients: Send + Sync {
 pub struct Dickinson;
 
 impl Dickinson {
-    const LIFT_OFFSET: f64 = 0.225;
-    const LIFT_AMPLITUDE: f64 = 1.58;
-    const LIFT_SLOPE: f64 = 2.13;
-    const LIFT_PHASE_DEG: f64 = 7.2;
-    const DRAG_OFFSET: f64 = 1.92;
-    const DRAG_AMPLITUDE: f64 = 1.55;
-    const DRAG_SLOPE: f64 = 2.04;
-    const DRAG_PHASE_DEG: f64 = 9.82;
+    pub(crate) const LIFT_OFFSET: f64 = 0.225;
+    pub(crate) const LIFT_AMPLITUDE: f64 = 1.58;
+    pub(crate) const LIFT_SLOPE: f64 = 2.13;
+    pub(crate) const LIFT_PHASE_DEG: f64 = 7.2;
+    pub(crate) const DRAG_OFFSET: f64 = 1.92;
+    pub(crate) const DRAG_AMPLITUDE: f64 = 1.55;
+    pub(crate) const DRAG_SLOPE: f64 = 2.04;
+    pub(crate) const DRAG_PHASE_DEG: f64 = 9.82;
 }
 
 impl ForceCoefficients for Dickinson {

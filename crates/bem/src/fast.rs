@@ -435,14 +435,13 @@ pub(crate) fn lift_sign<S: Simd, const K: usize>(
     )
 }
 
-// Dickinson's fits (paper eqs. 15–16), the constants of `Dickinson` (checked equal by a
-// test that compares the coefficients computed both ways).
-const LIFT_OFFSET: f64 = 0.225;
-const LIFT_AMPLITUDE: f64 = 1.58;
-const LIFT_SLOPE: f64 = 2.13;
-const DRAG_OFFSET: f64 = 1.92;
-const DRAG_AMPLITUDE: f64 = 1.55;
-const DRAG_SLOPE: f64 = 2.04;
+// Dickinson's fits (paper eqs. 15–16): the constants of `Dickinson`, one definition.
+const LIFT_OFFSET: f64 = crate::Dickinson::LIFT_OFFSET;
+const LIFT_AMPLITUDE: f64 = crate::Dickinson::LIFT_AMPLITUDE;
+const LIFT_SLOPE: f64 = crate::Dickinson::LIFT_SLOPE;
+const DRAG_OFFSET: f64 = crate::Dickinson::DRAG_OFFSET;
+const DRAG_AMPLITUDE: f64 = crate::Dickinson::DRAG_AMPLITUDE;
+const DRAG_SLOPE: f64 = crate::Dickinson::DRAG_SLOPE;
 /// The phases 7.2° and 9.82° (as `to_radians` rounds them) plus π/2, as hi + lo
 /// (mpmath, 50 digits; the test `shifts_match_the_phases` checks them).
 const LIFT_SHIFT: (f64, f64) = (1.6964600329384885, -1.0530111373640582e-16);
