@@ -334,3 +334,63 @@ fn observed_agreement() {
     );
     assert!(worst <= 1e-13 && worst_component <= 1e-12);
 }
+
+/// AVX2 (pulp's `V3`) and AVX-512 (`V4`) give the same bits, averaged and at single
+/// instants, over resolutions (N_r not a multiple of 8 exercises the strip padding, N_τ
+/// not a multiple of 8 the sample padding), switches and conditions: the eight logical
+/// partial sums do not depend on the width. Skipped (with a message) on a CPU without both.
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn avx2_and_avx512_give_the_same_bits() {
+    use pulp::x86::{V3, V4};
+    use std::sync::Arc;
+    let (Some(v3), Some(v4)) = (V3::try_new(), V4::try_new()) else {
+        eprintln!("skipped: this CPU lacks AVX2 + FMA or AVX-512");
+        return;
+    };
+    // xorshift64*: a fixed sequence of conditions.
+    let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut uniform = |lo: f64, hi: f64| {
+        seed ^= seed >> 12;
+        seed ^= seed << 25;
+        seed ^= seed >> 27;
+        let u = (seed.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64;
+        lo + (hi - lo) * u
+    };
+    let mut compared = 0;
+    for (n_span, n_tau) in [(20, 64), (1, 4), (7, 12), (33, 100), (80, 256)] {
+        for (rotational, added_mass) in [(true, true), (false, false), (true, false)] {
+            let params = AeroParams {
+                n_span,
+                rotational_velocity: rotational,
+                added_mass,
+                ..AeroParams::default()
+            };
+            let scalar = BladeElement::new(&kin(), &elliptic(), params, n_tau)
+                .and_then(|m| m.with_kinematics(Arc::new(kin())))
+                .unwrap();
+            let fast = FastBladeElement::from_scalar(scalar);
+            for _ in 0..20 {
+                let v = Vector2::new(uniform(-3.0, 3.0), uniform(-3.0, 3.0));
+                let (theta, phi) = (uniform(-1.5, 1.5), uniform(0.0, 3.1));
+                let a = fast.force_with(Arch::V3(v3), v, theta, phi);
+                let b = fast.force_with(Arch::V4(v4), v, theta, phi);
+                assert!(
+                    a.x.to_bits() == b.x.to_bits() && a.y.to_bits() == b.y.to_bits(),
+                    "averaged, {n_span} x {n_tau}: AVX2 {a:?} vs AVX-512 {b:?}"
+                );
+                let beat = crate::Beat::new(theta, phi);
+                let tau = uniform(0.0, 1.0 / 202.0);
+                let a = fast.instant_with(Arch::V3(v3), v, &beat, tau).force;
+                let b = fast.instant_with(Arch::V4(v4), v, &beat, tau).force;
+                // As values: a sum that is exactly zero may differ in its sign.
+                assert!(
+                    a == b,
+                    "instant, {n_span} strips: AVX2 {a:?} vs AVX-512 {b:?}"
+                );
+                compared += 1;
+            }
+        }
+    }
+    assert_eq!(compared, 300);
+}
