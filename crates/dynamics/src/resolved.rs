@@ -66,10 +66,14 @@ impl InstantPlant for Insect {
             .aero
             .instantaneous()
             .ok_or(DynamicsError::NotInstantaneous)?;
-        let w = aero.instant_force(velocity, beat, tau);
+        // What does not depend on the wing's force comes first, so that the processor can
+        // overlap it with the strip sums (a resolved flight is a chain of instants, each
+        // waiting for the last; the same operations, so the same bits).
         let m = self.body.mass;
         let drag = self.body.drag(velocity);
-        let rhs = 2.0 * w.force - drag + Vector2::new(0.0, -m * self.body.gravity);
+        let weight = Vector2::new(0.0, -m * self.body.gravity);
+        let w = aero.instant_force(velocity, beat, tau);
+        let rhs = 2.0 * w.force - drag + weight;
         let lhs = Matrix2::identity() * m - 2.0 * w.added_mass_matrix;
         let acceleration =
             solve2(&lhs, &rhs).ok_or(DynamicsError::SingularMass { theta: beat.theta })?;

@@ -1,6 +1,6 @@
 //! On-CPU time per operation, for a loaded machine where criterion's wall-clock medians
-//! include the time the thread waits for a core: reads the thread's on-CPU nanoseconds
-//! from `/proc/thread-self/schedstat` (Linux) around a repeated operation.
+//! include the time the thread waits for a core: reads the thread's on-CPU clock
+//! (`CLOCK_THREAD_CPUTIME_ID`) around a repeated operation.
 //!
 //! Run: `cargo run --release --example cpu_cost -p vinsect-scenario` (docs/performance.md).
 
@@ -14,12 +14,21 @@ use vinsect_scenario::config::SimMode;
 use vinsect_scenario::output::{Provenance, summary_json, trajectory_csv};
 use vinsect_scenario::{Simulation, presets};
 
-/// The thread's on-CPU time (ns).
+/// The thread's on-CPU time (ns), from `CLOCK_THREAD_CPUTIME_ID` (exact to the
+/// nanosecond: the kernel accounts the running slice when it is read).
+#[cfg(unix)]
 fn on_cpu_ns() -> u64 {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| s.split_whitespace().next().and_then(|v| v.parse().ok()))
-        .unwrap_or(0)
+    use nix::time::{ClockId, clock_gettime};
+    clock_gettime(ClockId::CLOCK_THREAD_CPUTIME_ID).map_or(0, |t| {
+        u64::try_from(t.tv_sec()).unwrap_or(0) * 1_000_000_000
+            + u64::try_from(t.tv_nsec()).unwrap_or(0)
+    })
+}
+
+/// No thread clock here: 0, and the on-CPU figures are meaningless.
+#[cfg(not(unix))]
+fn on_cpu_ns() -> u64 {
+    0
 }
 
 /// Median over `rounds` of the on-CPU time of `reps` calls of `f`, per call (ns).

@@ -41,6 +41,10 @@ impl FastBladeElement {
         }
         let row = grid.row(tau);
         let (v_s, v_n) = beat.frame.to_stroke(velocity);
+        // The added mass first: it does not need the strip sums, so the processor overlaps
+        // it with them (same operations, same bits).
+        let (added, matrix): ([f64; 2], Matrix2<f64>) =
+            self.model.instant_added_mass(&row, beat, v_s, v_n);
         let [f_s, f_n] = arch.dispatch(InstantSums {
             grid,
             row: &row,
@@ -49,8 +53,6 @@ impl FastBladeElement {
             phi: beat.phi,
             rotational: self.model.params.rotational_velocity,
         });
-        let (added, matrix): ([f64; 2], Matrix2<f64>) =
-            self.model.instant_added_mass(&row, beat, v_s, v_n);
         WingInstant {
             tau: row.tau,
             force: beat.frame.to_world(f_s + added[0], f_n + added[1]),

@@ -170,7 +170,10 @@ impl Simulation {
         let mut kicks = self.kicks.iter().peekable();
         let mut state = self.start;
         let mut states: Vec<State> = Vec::with_capacity(n + 1);
-        let mut within = None;
+        // The states of the last completed beat and its start time: the summary's
+        // within-beat oscillation is of the end of the flight, so it is computed once.
+        let mut last_beat: Vec<State> = Vec::with_capacity(n + 1);
+        let mut last_start = None;
         let (mut taken, mut reached_end, mut error) = (0usize, false, None);
         'beats: for k in 0..b.beats {
             let t_k = k as f64 * period;
@@ -248,7 +251,8 @@ impl Simulation {
                 state = next;
             }
             states.push(state);
-            within = Some(WithinBeat::of(t_k, &states));
+            std::mem::swap(&mut states, &mut last_beat);
+            last_start = Some(t_k);
             let record = Record {
                 t: t_k,
                 state: start,
@@ -289,7 +293,7 @@ impl Simulation {
         }
         let final_time = taken as f64 * period;
         let metrics: Metrics = Metrics {
-            within_beat: within,
+            within_beat: last_start.map(|t| WithinBeat::of(t, &last_beat)),
             ..metrics.finish(&state, final_time)
         };
         Run {
