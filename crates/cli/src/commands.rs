@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 use nalgebra::Vector2;
 use serde_json::json;
+use vinsect_scenario::background::observe_on_thread;
 use vinsect_scenario::config::SimMode;
 use vinsect_scenario::output::{
     Columns, Provenance, TrajectoryWriter, design_json, scenario_toml, summary_json,
@@ -442,30 +443,40 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let file = std::io::BufWriter::with_capacity(1 << 16, set.create("trajectory.csv")?);
     let mut writer = TrajectoryWriter::with_columns(file, Columns::of(sim.config()))
         .map_err(|e| write_err(csv_io(e)))?;
-    let run = if sim.config().sim.every_substep {
+    // The CSV rows are formatted and written on a thread of their own (the other core),
+    // while the flight goes on (vinsect_scenario::background).
+    let (run, writer) = if sim.config().sim.every_substep {
         // Resolved mode (docs/model.md §9.2): every integrator step streamed to
         // trajectory_substeps.csv of the same set, the beats to trajectory.csv.
         let sub_path = set.path("trajectory_substeps.csv");
         let sub_err = |e: std::io::Error| CliError::io("write", &sub_path, e);
         let sub_file =
             std::io::BufWriter::with_capacity(1 << 16, set.create("trajectory_substeps.csv")?);
-        let mut subs = SubstepWriter::new(sub_file, &mut writer).map_err(|e| sub_err(csv_io(e)))?;
-        let run = sim.run_observed(&mut subs, false);
+        let subs = SubstepWriter::new(sub_file, &mut writer).map_err(|e| sub_err(csv_io(e)))?;
+        let (run, subs) = observe_on_thread(subs, true, |obs| sim.run_observed(obs, false));
         let sub_file = subs.finish().map_err(|e| sub_err(csv_io(e)))?;
         sub_file
             .into_inner()
             .map_err(|e| e.into_error())
             .and_then(|f| f.sync_all())
             .map_err(sub_err)?;
-        run
+        (run, writer)
     } else {
-        sim.run_observed(&mut writer, false)
+        observe_on_thread(writer, false, |obs| sim.run_observed(obs, false))
     };
-    let file = writer.finish().map_err(|e| write_err(csv_io(e)))?;
-    file.into_inner()
-        .map_err(|e| e.into_error())
-        .and_then(|f| f.sync_all())
-        .map_err(write_err)?;
+    // The trajectory's last rows and its fsync go on beside the summary's text and files
+    // (each fsync is a wait for the disk); it is joined before anything is renamed or
+    // published.
+    let trajectory = std::thread::spawn(move || -> std::io::Result<()> {
+        let file = writer.finish().map_err(csv_io)?;
+        file.into_inner().map_err(|e| e.into_error())?.sync_all()
+    });
+    let trajectory_written = move || {
+        trajectory
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+            .map_err(write_err)
+    };
     let summary = summary_json(&sim, &run, &provenance());
     let flight = &run.flight;
     let summary_text = format!(
@@ -473,6 +484,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         serde_json::to_string_pretty(&summary).expect("JSON serialises")
     );
     if let Some(e) = flight.error.clone() {
+        trajectory_written()?;
         set.rename("trajectory.csv", "trajectory.partial.csv")?;
         if sim.config().sim.every_substep {
             set.rename("trajectory_substeps.csv", "trajectory_substeps.partial.csv")?;
@@ -485,8 +497,11 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             partial: out.join("trajectory.partial.csv"),
         });
     }
-    set.write("summary.json", &summary_text)?;
-    set.write("scenario.toml", &scenario_toml(sim.config()))?;
+    let written = set
+        .write("summary.json", &summary_text)
+        .and_then(|()| set.write("scenario.toml", &scenario_toml(sim.config())));
+    trajectory_written()?;
+    written?;
     set.publish(SetKind::Complete)?;
     if args.json {
         print_json(&summary)

@@ -5,6 +5,7 @@
 //! validated [`Config`] into the physics layers ([`build`]). It does no I/O: presets are
 //! embedded strings, and writing outputs is the binary's job.
 
+pub mod background;
 pub mod build;
 pub mod config;
 pub mod control;

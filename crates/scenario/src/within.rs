@@ -46,13 +46,13 @@ impl From<&Substep> for Row {
 pub struct SubstepWriter<'a, W: Write> {
     csv: csv::Writer<W>,
     error: Option<csv::Error>,
-    inner: &'a mut dyn Observer,
+    inner: &'a mut (dyn Observer + Send),
 }
 
 impl<'a, W: Write> SubstepWriter<'a, W> {
     /// A writer of `trajectory_substeps.csv` into `out`, its header written, showing the
     /// beats' records to `inner`.
-    pub fn new(out: W, inner: &'a mut dyn Observer) -> Result<Self, csv::Error> {
+    pub fn new(out: W, inner: &'a mut (dyn Observer + Send)) -> Result<Self, csv::Error> {
         let mut csv = csv::WriterBuilder::new()
             .has_headers(false)
             .from_writer(out);
