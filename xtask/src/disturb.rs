@@ -55,8 +55,8 @@ pub const GUST_SWEEP: &str = "sweeps/gust-delay.toml";
 pub const FOLDER: &str = "disturbances";
 /// The flight of the simulated delay-margin check (s), and the kick that starts it (m/s).
 pub const MARGIN_FLIGHT_S: f64 = 20.0;
-/// The kick of the delay-margin flights (m/s, both components).
-pub const MARGIN_KICK_M_S: f64 = 1e-3;
+// The kick of the delay-margin flights (m/s, both components): the test suite's.
+use vinsect_scenario::margin::MARGIN_KICK_M_S;
 
 // ---------------------------------------------------------------------------------------
 // The study.

@@ -171,6 +171,11 @@ pub struct FlownStability {
     pub last_quarter_peak_m: f64,
 }
 
+/// The velocity kick (m/s, in x and in y) that starts the flown delay-margin check of the
+/// test suite and of the report's §14 ([`flown_stability`]): small enough for the loop to
+/// stay linear, large enough to stand far above rounding.
+pub const MARGIN_KICK_M_S: f64 = 1e-3;
+
 /// Whether the loop of `config` is stable with a latency of `delay_steps` controller
 /// periods, flown rather than predicted (docs/model.md §9.5): a velocity kick of
 /// `kick_m_s` (m/s, in x and in y) at t = 0, then the largest excursion ‖(x, y)‖ over the

@@ -209,7 +209,9 @@ fn delay_margin_predicted_and_simulated_agree() {
 pub(crate) fn flies_stably(c: &Config, d: usize, duration: f64) -> bool {
     let mut c = c.clone();
     c.sim.duration_s = Some(duration);
-    margin::flown_stability(&c, d as u32, 1e-3).unwrap().stable
+    margin::flown_stability(&c, d as u32, margin::MARGIN_KICK_M_S)
+        .unwrap()
+        .stable
 }
 
 /// The simulated delay margin, bisected in a bracket around `guess`.
