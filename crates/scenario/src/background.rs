@@ -5,8 +5,9 @@
 //! What the observer sees is exactly what it would see on the flight's thread: the same
 //! records and substeps, in the same order. One thing differs: when the observer asks to
 //! stop (`ControlFlow::Break`, e.g. on an I/O error), the flight learns it when it next
-//! hands over a batch, so it may fly up to a batch further before it stops (the flight's
-//! error is then [`ScenarioError::Stopped`](crate::ScenarioError) as before).
+//! hands over a batch, so it may fly further before it stops: at most the queued batches
+//! and two more, (`QUEUE` + 2) × `BATCH` events (the flight's error is then
+//! [`ScenarioError::Stopped`](crate::ScenarioError) as before).
 
 use std::ops::ControlFlow;
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
