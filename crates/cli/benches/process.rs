@@ -102,9 +102,10 @@ criterion_group!(benches, whole_process);
 fn main() {
     benches();
     Criterion::default().configure_from_args().final_summary();
-    // `cargo bench -- --list` or a filter that excludes the group: no paired rounds.
+    // Paired rounds only under `cargo bench` (which passes `--bench`), not with `--list` or
+    // when `cargo test --benches` runs the target once as a test.
     let args: Vec<String> = std::env::args().collect();
-    if args.iter().any(|a| a == "--list" || a == "--test") {
+    if !args.iter().any(|a| a == "--bench") || args.iter().any(|a| a == "--list") {
         return;
     }
     let [median, q1, q3] = paired(41);
