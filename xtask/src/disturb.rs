@@ -13,6 +13,7 @@ use nalgebra::Vector2;
 use vinsect_dynamics::Input;
 use vinsect_plot::{Figure, PALETTE, Panel, RefLine, Series, Style};
 use vinsect_scenario::config::ScenarioKind;
+use vinsect_scenario::margin::MARGIN_KICK_M_S;
 use vinsect_scenario::sweep::{self, Base, Row, Sweep, SweepSpec};
 use vinsect_scenario::{Config, Simulation, build, margin, presets};
 
@@ -53,10 +54,9 @@ pub const WHITEHEAD_2015_PITCH_CORRECTION_S: (f64, f64) = (29e-3, 8e-3);
 pub const GUST_SWEEP: &str = "sweeps/gust-delay.toml";
 /// The report's folder (under `runs/`) of the section's data.
 pub const FOLDER: &str = "disturbances";
-/// The flight of the simulated delay-margin check (s), and the kick that starts it (m/s).
+/// The flight of the simulated delay-margin check (s); the kick that starts it is the test
+/// suite's, `margin::MARGIN_KICK_M_S`.
 pub const MARGIN_FLIGHT_S: f64 = 20.0;
-// The kick of the delay-margin flights (m/s, both components): the test suite's.
-use vinsect_scenario::margin::MARGIN_KICK_M_S;
 
 // ---------------------------------------------------------------------------------------
 // The study.

@@ -159,8 +159,8 @@ impl Grid {
         // The nearest grid index without libm's `round` (a call on the baseline x86-64
         // target, ≈ 1.5 % of a resolved flight): for x ≥ −½ the truncation of x + ½ is
         // ⌊x + ½⌋, which differs from `round` only where x is within rounding of a half
-        // integer, i.e. ½ away from both candidates, where no instant snaps anyway; for
-        // x < −½ (before the beat), NaN and the infinities the test below fails as before.
+        // integer, i.e. ½ away from both candidates, where no instant snaps anyway. For
+        // x < −½ (before the beat), NaN and the infinities the test below fails, as it did.
         let i = (x + 0.5) as i64 as f64;
         if (x - i).abs() <= GRID_SNAP && i >= 0.0 && i < self.rows.len() as f64 {
             return self.rows[i as usize];
