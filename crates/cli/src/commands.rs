@@ -14,7 +14,7 @@ use vinsect_scenario::within::SubstepWriter;
 use vinsect_scenario::{Config, ConfigError, Simulation, build, config::DEFAULTS_TOML, presets};
 
 use crate::error::CliError;
-use crate::folder::{SetKind, Staging};
+use crate::folder::{SetKind, Staging, WriteBehind, write_synced};
 use crate::output::{csv_io, errln, outln, print_json, read_text};
 
 /// Loads the configuration from `--config FILE`, or the defaults.
@@ -440,9 +440,15 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let set = Staging::new(&out)?;
     let traj_path = set.path("trajectory.csv");
     let write_err = |e: std::io::Error| CliError::io("write", &traj_path, e);
-    let file = std::io::BufWriter::with_capacity(1 << 16, set.create("trajectory.csv")?);
+    let file =
+        std::io::BufWriter::with_capacity(1 << 16, WriteBehind::new(set.create("trajectory.csv")?));
     let mut writer = TrajectoryWriter::with_columns(file, Columns::of(sim.config()))
         .map_err(|e| write_err(csv_io(e)))?;
+    // scenario.toml is known before the flight: written and fsynced beside it (a thread
+    // that mostly waits for the disk), joined before the set is published.
+    let toml_path = set.path("scenario.toml");
+    let toml_text = scenario_toml(sim.config());
+    let toml = Joined::spawn(move || write_synced(&toml_path, &toml_text));
     // The CSV rows are formatted and written on a thread of their own (the other core),
     // while the flight goes on (vinsect_scenario::background).
     let (run, writer) = if sim.config().sim.every_substep {
@@ -450,8 +456,10 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         // trajectory_substeps.csv of the same set, the beats to trajectory.csv.
         let sub_path = set.path("trajectory_substeps.csv");
         let sub_err = |e: std::io::Error| CliError::io("write", &sub_path, e);
-        let sub_file =
-            std::io::BufWriter::with_capacity(1 << 16, set.create("trajectory_substeps.csv")?);
+        let sub_file = std::io::BufWriter::with_capacity(
+            1 << 16,
+            WriteBehind::new(set.create("trajectory_substeps.csv")?),
+        );
         let subs = SubstepWriter::new(sub_file, &mut writer).map_err(|e| sub_err(csv_io(e)))?;
         let (run, subs) = observe_on_thread(subs, true, |obs| sim.run_observed(obs, false));
         let sub_file = subs.finish().map_err(|e| sub_err(csv_io(e)))?;
@@ -485,6 +493,10 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     );
     if let Some(e) = flight.error.clone() {
         trajectory_written()?;
+        // A diverged flight's set shows the last complete run's scenario.toml (beside its
+        // other files), not this one's.
+        let _ = toml.join();
+        set.remove("scenario.toml")?;
         set.rename("trajectory.csv", "trajectory.partial.csv")?;
         if sim.config().sim.every_substep {
             set.rename("trajectory_substeps.csv", "trajectory_substeps.partial.csv")?;
@@ -497,16 +509,41 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             partial: out.join("trajectory.partial.csv"),
         });
     }
-    let written = set
-        .write("summary.json", &summary_text)
-        .and_then(|()| set.write("scenario.toml", &scenario_toml(sim.config())));
+    let written = set.write("summary.json", &summary_text);
     trajectory_written()?;
+    toml.join()?;
     written?;
     set.publish(SetKind::Complete)?;
     if args.json {
         print_json(&summary)
     } else {
         print_summary(&summary, &out)
+    }
+}
+
+/// A thread that is joined when dropped: declared after the [`Staging`] it writes into, it
+/// is joined before an early return removes the unpublished set.
+struct Joined<T>(Option<std::thread::JoinHandle<T>>);
+
+impl<T: Send + 'static> Joined<T> {
+    fn spawn(f: impl FnOnce() -> T + Send + 'static) -> Self {
+        Self(Some(std::thread::spawn(f)))
+    }
+
+    /// Waits for the thread and returns its result (a panic in it goes on here).
+    fn join(mut self) -> T {
+        let handle = self.0.take().expect("joined once");
+        handle
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+    }
+}
+
+impl<T> Drop for Joined<T> {
+    fn drop(&mut self) {
+        if let Some(handle) = self.0.take() {
+            let _ = handle.join();
+        }
     }
 }
 

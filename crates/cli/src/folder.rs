@@ -87,10 +87,13 @@ impl FolderLock {
         acquire(&file, dir, busy, false)?;
         let holder = format!("{} {what}\n", std::process::id());
         // The holder's note is for messages only: failing to write it changes nothing.
+        // Written over the old note, then cut to its length: the same length (a run's
+        // note at publishing is the one it wrote at staging) changes no block of the file,
+        // where truncating to zero first made the file system free and allocate one.
         let _ = file
-            .set_len(0)
-            .and_then(|()| file.rewind())
-            .and_then(|()| file.write_all(holder.as_bytes()));
+            .rewind()
+            .and_then(|()| file.write_all(holder.as_bytes()))
+            .and_then(|()| file.set_len(holder.len() as u64));
         Ok(Self { _file: file })
     }
 
@@ -260,12 +263,19 @@ impl Staging {
         File::create(&p).map_err(|e| CliError::io("create", &p, e))
     }
 
-    /// Writes file `name` of the set.
+    /// Writes file `name` of the set (to disk: fsynced).
     pub fn write(&self, name: &str, text: &str) -> Result<(), CliError> {
-        let mut f = self.create(name)?;
-        f.write_all(text.as_bytes())
-            .and_then(|()| f.sync_all())
-            .map_err(|e| CliError::io("write", &self.path(name), e))
+        write_synced(&self.path(name), text)
+    }
+
+    /// Removes file `name` of the set, if it is there.
+    pub fn remove(&self, name: &str) -> Result<(), CliError> {
+        match fs::remove_file(self.path(name)) {
+            Err(e) if e.kind() != io::ErrorKind::NotFound => {
+                Err(CliError::io("remove", &self.path(name), e))
+            }
+            _ => Ok(()),
+        }
     }
 
     /// Renames file `from` of the set to `to`.
@@ -388,6 +398,73 @@ impl Drop for Staging {
     }
 }
 
+/// The least a [`WriteBehind`] file puts on disk at once (B).
+const WRITE_BEHIND_MIN: u64 = 1 << 16;
+
+/// A set's file put on disk while it is written (write-behind): once the bytes written
+/// since the last sync reach a quarter of those already synced (and at least 64 KiB), the
+/// writing thread syncs the file's data (`fdatasync`). A file of n bytes costs about
+/// log(n / 64 KiB) / log 1.25 syncs on the thread that writes it (a run's CSV writer,
+/// beside the flight), and the fsync before publishing (which waits for the disk on the
+/// run's way out) has at most about a fifth of the file left to write.
+#[derive(Debug)]
+pub struct WriteBehind {
+    file: File,
+    synced: u64,
+    pending: u64,
+    syncs: u32,
+}
+
+impl WriteBehind {
+    /// Writes `file` behind.
+    pub fn new(file: File) -> Self {
+        Self {
+            file,
+            synced: 0,
+            pending: 0,
+            syncs: 0,
+        }
+    }
+
+    /// The data syncs made so far, and the bytes they put on disk.
+    #[cfg_attr(not(test), allow(dead_code))]
+    pub fn synced(&self) -> (u32, u64) {
+        (self.syncs, self.synced)
+    }
+
+    /// Puts the rest of the file and its metadata on disk (`fsync`).
+    pub fn sync_all(&self) -> io::Result<()> {
+        self.file.sync_all()
+    }
+}
+
+impl Write for WriteBehind {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        let n = self.file.write(buf)?;
+        self.pending += n as u64;
+        if self.pending >= WRITE_BEHIND_MIN.max(self.synced / 4) {
+            self.file.sync_data()?;
+            self.synced += self.pending;
+            self.pending = 0;
+            self.syncs += 1;
+        }
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        self.file.flush()
+    }
+}
+
+/// Creates (or replaces) the file at `path` with `text`, fsynced. For a set's file from
+/// another thread ([`Staging::path`]).
+pub fn write_synced(path: &Path, text: &str) -> Result<(), CliError> {
+    let mut f = File::create(path).map_err(|e| CliError::io("create", path, e))?;
+    f.write_all(text.as_bytes())
+        .and_then(|()| f.sync_all())
+        .map_err(|e| CliError::io("write", path, e))
+}
+
 /// Whether the set whose writer file is `writer` is still being written: its writer holds
 /// the file locked (a killed writer's lock is gone).
 fn being_written(writer: &Path) -> bool {
@@ -434,4 +511,45 @@ fn symlink(target: &Path, link: &Path) -> io::Result<()> {
 #[cfg(not(unix))]
 fn symlink(_target: &Path, _link: &Path) -> io::Result<()> {
     Err(io::Error::from(io::ErrorKind::Unsupported))
+}
+
+#[cfg(test)]
+mod tests {
+    use std::io::{BufWriter, Write};
+
+    use super::{WRITE_BEHIND_MIN, WriteBehind};
+
+    /// Written behind through a 64 KiB buffer, a 4 MiB file has exactly the bytes written,
+    /// its data were synced on the geometric schedule (each sync at least a quarter of
+    /// what was synced before it, so few of them), and what is left for the last fsync is
+    /// at most about a fifth of the file.
+    #[test]
+    fn write_behind_keeps_the_bytes_and_syncs_geometrically() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("f.csv");
+        let text: Vec<u8> = (0..4u32 << 20).map(|i| b'a' + (i % 26) as u8).collect();
+        let mut w = BufWriter::with_capacity(
+            1 << 16,
+            WriteBehind::new(std::fs::File::create(&path).unwrap()),
+        );
+        for chunk in text.chunks(977) {
+            w.write_all(chunk).unwrap();
+        }
+        let behind = w.into_inner().unwrap();
+        let (syncs, synced) = behind.synced();
+        behind.sync_all().unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), text);
+        let n = text.len() as u64;
+        assert!(
+            synced >= WRITE_BEHIND_MIN && synced <= n,
+            "synced {synced} of {n}"
+        );
+        assert!(
+            (n - synced) * 4 <= n,
+            "left for the last fsync: {} of {n}",
+            n - synced
+        );
+        // From 64 KiB to 4 MiB by factors of at least 1.25: at most 1 + log(64) / log(1.25).
+        assert!((2..=20).contains(&syncs), "{syncs} syncs");
+    }
 }

@@ -78,6 +78,26 @@ fn main() {
     let config = presets::load("paper-point-to-point").unwrap();
     let mut resolved = config.clone();
     resolved.sim.mode = SimMode::Resolved;
+    // One instant of the resolved flight's chain (forces, 2 x 2 solve) against the same
+    // call with independent inputs: latency against throughput.
+    {
+        let sim = Simulation::new(&resolved).unwrap();
+        let plant = sim.plant().instantaneous().unwrap();
+        let independent = cost(21, 20000, || {
+            black_box(
+                plant
+                    .instant_forces(black_box(v), &beat, black_box(tau))
+                    .unwrap(),
+            );
+        });
+        let mut u = v;
+        let chained = cost(21, 20000, || {
+            let f = plant.instant_forces(u, &beat, tau).unwrap();
+            u += f.acceleration * 1e-30;
+        });
+        black_box(u);
+        println!("instant_forces (fast): independent {independent:.1} ns, chained {chained:.1} ns");
+    }
     let setup = cost(11, 5, || {
         black_box(Simulation::new(&config).unwrap());
     });
