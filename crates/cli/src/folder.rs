@@ -14,13 +14,15 @@
 //! holding the lock. The names readers use, `DIR/trajectory.csv`, `DIR/summary.json`,
 //! `DIR/scenario.toml` (and the `.partial.` names of a diverged flight), are symbolic links
 //! to `.vinsect/current/<name>`: at every moment they all show the same run, the old one
-//! or the new one, never a mix. A run killed before the switch leaves the old set as it
-//! was; its unfinished folder is removed by the next run. A diverged flight's set holds
-//! its partial files beside (hard links to) the last complete run's files, so a failed
-//! run destroys nothing; a complete run's set has no partial files, so stale partial
-//! outputs never sit beside later good ones. A program that reads several of the files
-//! while another run may replace them can hold a shared lock on `DIR/.vinsect/lock`
-//! (`flock -s`) meanwhile.
+//! or the new one, never a mix. Every file of a set is on disk (fsynced, and the set's
+//! folder too) before the switch; [`WriteBehind`] puts a streamed file's data on disk as it
+//! grows, so that the fsync before the switch has little left. A run killed before the
+//! switch leaves the old set as it was; its unfinished folder is removed by the next run.
+//! A diverged flight's set holds its partial files beside (hard links to) the last
+//! complete run's files, so a failed run destroys nothing; a complete run's set has no
+//! partial files, so stale partial outputs never sit beside later good ones. A program
+//! that reads several of the files while another run may replace them can hold a shared
+//! lock on `DIR/.vinsect/lock` (`flock -s`) meanwhile.
 
 use std::fs::{self, File, OpenOptions, TryLockError};
 use std::io::{self, Read, Seek, Write};
