@@ -475,16 +475,11 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     // The trajectory's last rows and its fsync go on beside the summary's text and files
     // (each fsync is a wait for the disk); it is joined before anything is renamed or
     // published.
-    let trajectory = std::thread::spawn(move || -> std::io::Result<()> {
+    let trajectory = Joined::spawn(move || -> std::io::Result<()> {
         let file = writer.finish().map_err(csv_io)?;
         file.into_inner().map_err(|e| e.into_error())?.sync_all()
     });
-    let trajectory_written = move || {
-        trajectory
-            .join()
-            .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
-            .map_err(write_err)
-    };
+    let trajectory_written = move || trajectory.join().map_err(write_err);
     let summary = summary_json(&sim, &run, &provenance());
     let flight = &run.flight;
     let summary_text = format!(
