@@ -15,15 +15,21 @@ import argparse
 import os
 import statistics
 import subprocess
+import sys
 import tempfile
 import time
 
+# What follows `--` goes to `vinsect run` as it is (argparse would take `--mode` for one of
+# this script's options once the positionals are filled).
+argv = sys.argv[1:]
+run_args = argv[argv.index("--") + 1:] if "--" in argv else []
+own = argv[:argv.index("--")] if "--" in argv else argv
 parser = argparse.ArgumentParser()
 parser.add_argument("old")
 parser.add_argument("new")
 parser.add_argument("--rounds", type=int, default=40)
-parser.add_argument("run_args", nargs="*", help="extra arguments of `vinsect run`")
-args = parser.parse_args()
+args = parser.parse_args(own)
+args.run_args = run_args
 
 
 def run(binary: str, out: str) -> float:

@@ -451,7 +451,8 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let toml = Joined::spawn(move || write_synced(&toml_path, &toml_text));
     // The CSV rows are formatted and written on a thread of their own (the other core),
     // while the flight goes on (vinsect_scenario::background).
-    let (run, writer) = if sim.config().sim.every_substep {
+    let every_substep = sim.config().sim.every_substep;
+    let (run, writer) = if every_substep {
         // Resolved mode (docs/model.md §9.2): every integrator step streamed to
         // trajectory_substeps.csv of the same set, the beats to trajectory.csv.
         let sub_path = set.path("trajectory_substeps.csv");
@@ -463,6 +464,8 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         let subs = SubstepWriter::new(sub_file, &mut writer).map_err(|e| sub_err(csv_io(e)))?;
         let (run, subs) = observe_on_thread(subs, true, |obs| sim.run_observed(obs, false));
         let sub_file = subs.finish().map_err(|e| sub_err(csv_io(e)))?;
+        // Its last fsync stays here: beside the trajectory's it gained ≈ 0.7 ms of 330
+        // (the disk does one after the other; docs/performance.md).
         sub_file
             .into_inner()
             .map_err(|e| e.into_error())
@@ -493,7 +496,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         let _ = toml.join();
         set.remove("scenario.toml")?;
         set.rename("trajectory.csv", "trajectory.partial.csv")?;
-        if sim.config().sim.every_substep {
+        if every_substep {
             set.rename("trajectory_substeps.csv", "trajectory_substeps.partial.csv")?;
         }
         set.write("summary.partial.json", &summary_text)?;
@@ -512,7 +515,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     if args.json {
         print_json(&summary)
     } else {
-        print_summary(&summary, &out)
+        print_summary(&summary, &out, every_substep)
     }
 }
 
@@ -542,7 +545,11 @@ impl<T> Drop for Joined<T> {
     }
 }
 
-fn print_summary(s: &serde_json::Value, out: &std::path::Path) -> Result<(), CliError> {
+fn print_summary(
+    s: &serde_json::Value,
+    out: &std::path::Path,
+    substeps: bool,
+) -> Result<(), CliError> {
     let f = &s["final_state"];
     outln!(
         "{} ({}): {} steps of {} s, D = {} s",
@@ -596,8 +603,13 @@ fn print_summary(s: &serde_json::Value, out: &std::path::Path) -> Result<(), Cli
         )?;
     }
     outln!(
-        "  outputs: {}/{{trajectory.csv, summary.json, scenario.toml}}",
-        out.display()
+        "  outputs: {}/{{trajectory.csv, {}summary.json, scenario.toml}}",
+        out.display(),
+        if substeps {
+            "trajectory_substeps.csv, "
+        } else {
+            ""
+        }
     )
 }
 

@@ -158,6 +158,13 @@ fn resolved_run_writes_its_outputs() {
         dir.path(),
     );
     assert!(o.status.success(), "{}", stderr(&o));
+    // The summary names every file of the set.
+    let printed = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        printed
+            .contains("r/{trajectory.csv, trajectory_substeps.csv, summary.json, scenario.toml}"),
+        "{printed}"
+    );
     let out = dir.path().join("r");
     let traj = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
     assert_eq!(
@@ -186,6 +193,10 @@ fn resolved_run_writes_its_outputs() {
     // The averaged summary says its mode too.
     let o = vinsect(&["run", "--duration", "0.1", "--out", "a"], dir.path());
     assert!(o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stdout)
+            .contains("a/{trajectory.csv, summary.json, scenario.toml}")
+    );
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("a/summary.json")).unwrap())
             .unwrap();

@@ -20,6 +20,7 @@ mod error;
 mod run;
 mod sweep;
 mod tables;
+mod wingbeat;
 
 use convert::{load_config, toml_to_py};
 use error::Failure;
@@ -247,6 +248,7 @@ fn _vinsect(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(envelope::envelope_grid, m)?)?;
     m.add_function(wrap_pyfunction!(preset_list, m)?)?;
     m.add_function(wrap_pyfunction!(default_config, m)?)?;
+    m.add_function(wrap_pyfunction!(wingbeat::wingbeat, m)?)?;
     m.add_function(wrap_pyfunction!(_forces, m)?)?;
     m.add_function(wrap_pyfunction!(_care, m)?)?;
     m.add_function(wrap_pyfunction!(_kernel_seconds, m)?)?;

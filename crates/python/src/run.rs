@@ -12,7 +12,8 @@ use pyo3::types::PyDict;
 use vinsect_scenario::output::{
     Provenance, TRAJECTORY_HEADER, scenario_toml, summary_json, trajectory_csv,
 };
-use vinsect_scenario::sim::{Observer, Record};
+use vinsect_scenario::sim::{Observer, Record, Substep};
+use vinsect_scenario::within::{SUBSTEPS_HEADER, substeps_csv};
 use vinsect_scenario::{Config, ConfigError, ScenarioError, Simulation, presets};
 
 use vinsect_scenario::config::GainKind;
@@ -94,6 +95,10 @@ pub struct Run {
     summary: Py<PyAny>,
     config: Py<PyAny>,
     records: Vec<Record>,
+    /// With `sim.every_substep`: the columns of `trajectory_substeps.csv`.
+    substeps_columns: Option<Py<PyDict>>,
+    /// With `sim.every_substep`: every integrator step (docs/model.md §9.2).
+    substeps: Option<Vec<Substep>>,
     summary_text: String,
     scenario_text: String,
     /// The flight failed part-way (the files are the CLI's `.partial` ones).
@@ -103,6 +108,7 @@ pub struct Run {
 /// Everything of a flight computed without the GIL.
 struct Flown {
     records: Vec<Record>,
+    substeps: Option<Vec<Substep>>,
     summary: serde_json::Value,
     resolved: Config,
     error: Option<ScenarioError>,
@@ -152,8 +158,20 @@ impl Run {
             "{}\n",
             serde_json::to_string_pretty(&flown.summary).expect("JSON serialises")
         );
+        let substeps_columns = match &flown.substeps {
+            None => None,
+            Some(subs) => {
+                let d = PyDict::new(py);
+                for (name, col) in SUBSTEPS_HEADER.split(',').zip(substep_columns(subs)) {
+                    d.set_item(name, PyArray1::from_vec(py, col))?;
+                }
+                Some(d.unbind())
+            }
+        };
         Ok(Self {
             trajectory: trajectory.unbind(),
+            substeps_columns,
+            substeps: flown.substeps,
             summary: json_to_py(py, &flown.summary)?.unbind(),
             config: config_to_py(py, &flown.resolved)?.unbind(),
             scenario_text: scenario_toml(&flown.resolved),
@@ -166,7 +184,8 @@ impl Run {
     /// The files of this run: (name, contents), as `vinsect run` writes them.
     fn files(&self) -> Vec<(&'static str, String)> {
         let csv = trajectory_csv(&self.records);
-        if self.partial {
+        let substeps = self.substeps.as_deref().map(substeps_csv);
+        let mut files = if self.partial {
             vec![
                 ("trajectory.partial.csv", csv),
                 ("summary.partial.json", self.summary_text.clone()),
@@ -177,7 +196,16 @@ impl Run {
                 ("summary.json", self.summary_text.clone()),
                 ("scenario.toml", self.scenario_text.clone()),
             ]
+        };
+        if let Some(text) = substeps {
+            let name = if self.partial {
+                "trajectory_substeps.partial.csv"
+            } else {
+                "trajectory_substeps.csv"
+            };
+            files.insert(1, (name, text));
         }
+        files
     }
 }
 
@@ -191,6 +219,16 @@ impl Run {
     #[getter]
     fn trajectory(&self, py: Python<'_>) -> Py<PyDict> {
         self.trajectory.clone_ref(py)
+    }
+
+    /// With `sim.every_substep = true` (resolved mode, docs/model.md §9.2): one 1-D float64
+    /// `numpy.ndarray` per column of `trajectory_substeps.csv`, one entry per integrator
+    /// step (N_τ per wing beat): `t_s` (s), `x_m`, `y_m` (m), `vx_m_s`, `vy_m_s` (m/s) the
+    /// state at the step's start, `p_n`, `h_n` (N, per wing, the instantaneous force with
+    /// the added-mass term), `phi_w_deg`, `alpha_prime_deg` (degrees). None otherwise.
+    #[getter]
+    fn substeps(&self, py: Python<'_>) -> Option<Py<PyDict>> {
+        self.substeps_columns.as_ref().map(|d| d.clone_ref(py))
     }
 
     /// `summary.json` as a dict (equal to `json.load` of the CLI's file).
@@ -241,9 +279,10 @@ impl Run {
     }
 
     /// Writes the CLI's files into `dir` (created if missing), each replaced atomically:
-    /// `trajectory.csv`, `summary.json` and `scenario.toml`, byte for byte those of
-    /// `vinsect run --out DIR`; for a flight that failed part-way (`ModelError.run`),
-    /// `trajectory.partial.csv` and `summary.partial.json`.
+    /// `trajectory.csv`, `summary.json` and `scenario.toml` (and with `sim.every_substep`,
+    /// `trajectory_substeps.csv`), byte for byte those of `vinsect run --out DIR`; for a
+    /// flight that failed part-way (`ModelError.run`), `trajectory.partial.csv` and
+    /// `summary.partial.json` (and `trajectory_substeps.partial.csv`).
     fn save(&self, py: Python<'_>, dir: PathBuf) -> PyResult<()> {
         let files = self.files();
         py.detach(|| write_atomically(&dir, &files))
@@ -345,6 +384,51 @@ pub fn load_preset(name: &str) -> Result<Config, Failure> {
     })
 }
 
+/// What a flight from Python observes: Ctrl-C, and with `sim.every_substep` the substeps.
+struct Watch {
+    interrupt: Interrupt,
+    substeps: Option<Vec<Substep>>,
+}
+
+impl Observer for Watch {
+    fn step(&mut self, record: &Record) -> ControlFlow<()> {
+        self.interrupt.step(record)
+    }
+
+    fn substep(&mut self, substep: &Substep) -> ControlFlow<()> {
+        if let Some(s) = &mut self.substeps {
+            s.push(*substep);
+        }
+        ControlFlow::Continue(())
+    }
+}
+
+/// The columns of `trajectory_substeps.csv` (`SUBSTEPS_HEADER`'s order), as its writer
+/// computes them.
+fn substep_columns(substeps: &[Substep]) -> [Vec<f64>; 9] {
+    let mut cols: [Vec<f64>; 9] = Default::default();
+    for c in &mut cols {
+        c.reserve_exact(substeps.len());
+    }
+    for s in substeps {
+        let row = [
+            s.t,
+            s.state[0],
+            s.state[1],
+            s.state[2],
+            s.state[3],
+            s.force.x,
+            s.force.y,
+            s.flap.to_degrees(),
+            s.feather.to_degrees(),
+        ];
+        for (c, v) in cols.iter_mut().zip(row) {
+            c.push(v);
+        }
+    }
+    cols
+}
+
 /// Assembles and flies `config` as `vinsect run` does, watching for Ctrl-C.
 fn fly(config: &Config, envelope: Option<Envelope>, main: bool) -> Result<Flown, ScenarioError> {
     let mut builder = Simulation::builder(config)?;
@@ -352,11 +436,19 @@ fn fly(config: &Config, envelope: Option<Envelope>, main: bool) -> Result<Flown,
         builder = builder.envelope(envelope);
     }
     let mut sim = builder.build()?;
-    let mut interrupt = Interrupt::new(main);
-    let run = sim.run_observed(&mut interrupt, true);
+    let mut watch = Watch {
+        interrupt: Interrupt::new(main),
+        substeps: sim.config().sim.every_substep.then(Vec::new),
+    };
+    let run = sim.run_observed(&mut watch, true);
+    let Watch {
+        interrupt,
+        substeps,
+    } = watch;
     let summary = summary_json(&sim, &run, &provenance());
     Ok(Flown {
         records: run.flight.records,
+        substeps,
         summary,
         resolved: sim.config().clone(),
         error: run.flight.error,

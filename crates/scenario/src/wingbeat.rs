@@ -21,6 +21,11 @@ use crate::{ConfigError, ScenarioError, build};
 pub const WINGBEAT_HEADER: &str =
     "tau_over_period,phi_w_deg,alpha_deg,alpha_effective_deg,p_n,h_n,p_added_mass_n,h_added_mass_n";
 
+/// What the trace assumes of the body's acceleration (the `body_acceleration` key of
+/// `vinsect wingbeat --json`).
+pub const BODY_ACCELERATION: &str =
+    "zero (the added-mass force is its flapping and feathering part)";
+
 /// One instant of the trace (per wing; N and degrees; world frame).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct TraceSample {
@@ -229,7 +234,7 @@ pub fn trace_json(t: &Trace) -> Value {
         "vy_m_s": t.velocity.y,
         "period_s": t.period_s,
         "n_tau": t.samples.len(),
-        "body_acceleration": "zero (the added-mass force is its flapping and feathering part)",
+        "body_acceleration": BODY_ACCELERATION,
         "samples": t.samples,
         "lift_drag": t.lift_drag,
         "mean_p_n": t.mean_p_n,

@@ -89,6 +89,19 @@ impl<W: Write> Observer for SubstepWriter<'_, W> {
     }
 }
 
+/// `trajectory_substeps.csv` of `substeps` as text: the bytes [`SubstepWriter`] streams
+/// for the same substeps (for a flight kept in memory, as the Python package keeps it).
+pub fn substeps_csv(substeps: &[Substep]) -> String {
+    const MEMORY: &str = "writing CSV to memory cannot fail";
+    let mut beats = ();
+    let mut w = SubstepWriter::new(Vec::new(), &mut beats).expect(MEMORY);
+    for s in substeps {
+        let _ = w.substep(s);
+    }
+    let bytes = w.finish().expect(MEMORY);
+    String::from_utf8(bytes).expect("CSV of numbers is UTF-8")
+}
+
 /// Collects every substep of a flight (for analyses and tests).
 #[derive(Debug, Default)]
 pub struct SubstepRecorder {
@@ -104,5 +117,36 @@ impl Observer for SubstepRecorder {
     fn substep(&mut self, substep: &Substep) -> ControlFlow<()> {
         self.substeps.push(*substep);
         ControlFlow::Continue(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::SimMode;
+    use crate::{Simulation, presets};
+
+    /// A flight kept in memory writes the bytes the streaming writer wrote, one row per
+    /// integrator step: the Python package's `Run.save` depends on it.
+    #[test]
+    fn substeps_csv_is_the_streamed_file() {
+        let mut c = presets::load(presets::DEFAULT_PRESET).unwrap();
+        c.sim.mode = SimMode::Resolved;
+        c.sim.duration_s = Some(0.02);
+        let mut sim = Simulation::new(&c).unwrap();
+        let mut beats = ();
+        let mut streamed = SubstepWriter::new(Vec::new(), &mut beats).unwrap();
+        let run = sim.run_observed(&mut streamed, false);
+        assert!(run.flight.error.is_none());
+        let streamed = String::from_utf8(streamed.finish().unwrap()).unwrap();
+        let mut recorder = SubstepRecorder::default();
+        sim.run_observed(&mut recorder, false);
+        let per_beat = c.aero.n_tau;
+        assert_eq!(recorder.substeps.len(), run.flight.steps * per_beat);
+        assert!(recorder.substeps.len() > per_beat, "more than one beat");
+        let text = substeps_csv(&recorder.substeps);
+        assert_eq!(text, streamed);
+        assert_eq!(text.lines().count(), recorder.substeps.len() + 1);
+        assert_eq!(text.lines().next(), Some(SUBSTEPS_HEADER));
     }
 }

@@ -37,6 +37,7 @@ from ._vinsect import (
     run,
     sweep,
     trim,
+    wingbeat,
 )
 
 __all__ = [
@@ -57,6 +58,7 @@ __all__ = [
     "run",
     "sweep",
     "trim",
+    "wingbeat",
 ]
 
 

@@ -75,12 +75,40 @@ class Trajectory(TypedDict):
     saturated: npt.NDArray[np.bool_]
     """Whether an input limit acted in the step."""
 
+class Substeps(TypedDict):
+    """One 1-D float64 array per column of ``trajectory_substeps.csv``, one entry per
+    integrator step of a resolved flight (N_τ per wing beat, docs/model.md §9.2)."""
+
+    t_s: Float64Array
+    """Time at the start of the integrator step (s)."""
+    x_m: Float64Array
+    """Horizontal position (m) at its start."""
+    y_m: Float64Array
+    """Vertical position (m) at its start."""
+    vx_m_s: Float64Array
+    """Horizontal velocity (m/s) at its start."""
+    vy_m_s: Float64Array
+    """Vertical velocity (m/s) at its start."""
+    p_n: Float64Array
+    """Per-wing instantaneous horizontal force P (N), with the added-mass term."""
+    h_n: Float64Array
+    """Per-wing instantaneous vertical force H (N), with the added-mass term."""
+    phi_w_deg: Float64Array
+    """Flapping angle φ_w (degrees)."""
+    alpha_prime_deg: Float64Array
+    """Feathering angle α' (degrees)."""
+
 class Run:
     """A flight, as ``vinsect run`` flies and writes it."""
 
     @property
     def trajectory(self) -> Trajectory:
-        """The trajectory: 1-D arrays named as the columns of ``trajectory.csv``."""
+        """The trajectory: 1-D arrays named as the columns of ``trajectory.csv`` (in
+        resolved mode one entry per wing beat)."""
+    @property
+    def substeps(self) -> Optional[Substeps]:
+        """With ``sim.every_substep = True`` (resolved mode): 1-D arrays named as the
+        columns of ``trajectory_substeps.csv``, one entry per integrator step; else None."""
     @property
     def summary(self) -> dict[str, Any]:
         """``summary.json`` as a dict (equal to ``json.load`` of the CLI's file)."""
@@ -92,9 +120,10 @@ class Run:
     def to_pandas(self) -> Any:
         """The trajectory as a ``pandas.DataFrame`` (needs pandas)."""
     def save(self, dir: Union[str, os.PathLike[str]]) -> None:
-        """Writes ``trajectory.csv``, ``summary.json`` and ``scenario.toml`` into ``dir``,
-        byte for byte those of ``vinsect run --out DIR`` (a failed flight's run writes the
-        ``.partial`` files)."""
+        """Writes ``trajectory.csv``, ``summary.json`` and ``scenario.toml`` (and with
+        ``sim.every_substep``, ``trajectory_substeps.csv``) into ``dir``, byte for byte
+        those of ``vinsect run --out DIR`` (a failed flight's run writes the ``.partial``
+        files)."""
 
 class SweepResult:
     """The rows of a sweep, one per grid point, in grid order."""
@@ -235,6 +264,75 @@ def trim(vx: float = 0.0, vy: float = 0.0, config: Optional[ConfigLike] = None) 
     from hover, with the linear model and LQR gain there, as ``vinsect trim --json``.
     Releases the GIL. Raises ConfigError (velocity beyond ±100 m/s, bad configuration) or
     ModelError (the branch of trims ends before the velocity; no stabilising gain)."""
+
+class WingbeatSamples(TypedDict):
+    """One 1-D float64 array per column of ``wingbeat.csv``, one entry per instant."""
+
+    tau_over_period: Float64Array
+    """Beat-local time τ/T."""
+    phi_w_deg: Float64Array
+    """Flapping angle φ_w (degrees)."""
+    alpha_deg: Float64Array
+    """The paper's angle of attack α = α' + 90° (eq. 2; degrees)."""
+    alpha_effective_deg: Float64Array
+    """Effective angle of attack, the dynamic-pressure-weighted mean over the strips
+    (degrees; NaN where no strip moves)."""
+    p_n: Float64Array
+    """Horizontal force P of one wing (N): lift + drag + added mass."""
+    h_n: Float64Array
+    """Vertical force H of one wing (N): lift + drag + added mass."""
+    p_added_mass_n: Float64Array
+    """Horizontal added-mass force (N)."""
+    h_added_mass_n: Float64Array
+    """Vertical added-mass force (N)."""
+
+class LiftDrag(TypedDict):
+    """The dynamic-pressure force of each instant split into lift and drag (N)."""
+
+    p_lift_n: Float64Array
+    h_lift_n: Float64Array
+    p_drag_n: Float64Array
+    h_drag_n: Float64Array
+
+class Wingbeat(TypedDict, total=False):
+    """One wing beat of one wing, as ``vinsect wingbeat --json`` (lists as arrays)."""
+
+    theta_deg: float
+    phi_deg: float
+    vx_m_s: float
+    vy_m_s: float
+    period_s: float
+    """Wing-beat period T (s)."""
+    n_tau: int
+    """Number of midpoint samples N_τ."""
+    body_acceleration: str
+    samples: WingbeatSamples
+    """The N_τ midpoint instants (j + ½)T/N_τ of the cycle average."""
+    lift_drag: LiftDrag
+    mean_p_n: float
+    """Mean P over the midpoint samples (N): ``forces`` at the same condition."""
+    mean_h_n: float
+    """Mean H over the midpoint samples (N)."""
+    stroke_reversals_over_period: Float64Array
+    """The stroke reversals (φ̇_w = 0) as τ/T."""
+    resampled: WingbeatSamples
+    """With ``samples=N``: the instants (i + ½)T/N."""
+    resampled_lift_drag: LiftDrag
+
+def wingbeat(
+    theta_deg: float,
+    phi_deg: float,
+    vx: float = 0.0,
+    vy: float = 0.0,
+    config: Optional[ConfigLike] = None,
+    *,
+    samples: Optional[int] = None,
+) -> Wingbeat:
+    """The instantaneous force of one wing over one beat at stroke angle ``theta_deg``,
+    amplitude ``phi_deg`` (degrees) and body velocity (vx, vy) (m/s), with zero body
+    acceleration, as ``vinsect wingbeat --json`` (docs/model.md §3, §9.2). Raises
+    ConfigError (a non-finite argument, ``samples`` outside [1, 10⁶], a bad
+    configuration)."""
 
 class EnvelopeResult:
     """The trims of a grid of velocities, one row per point (vx outer, vy inner)."""
