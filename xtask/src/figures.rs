@@ -102,7 +102,10 @@ pub fn run_data(run: &Run) -> RunData {
             weight_n: Some(run.weight()),
             dt_s: Some(run.config().sim.dt_s),
             final_position: Some((fs[0], fs[1])),
+            // The report's flights are averaged; its within-stroke section draws its own.
+            substeps_per_beat: None,
         },
+        substeps: None,
     }
 }
 

@@ -184,6 +184,15 @@ fn resolved_run_writes_its_outputs() {
     assert_eq!(s["steps"], 20);
     assert_eq!(s["substeps_per_beat"], 64);
     assert!(s["within_beat_peak_to_peak"]["y_m"].as_f64().unwrap() > 0.0);
+    // `vinsect plot` draws the last beats within the stroke from the substeps.
+    let o = vinsect(&["plot", "r"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let svg = std::fs::read_to_string(out.join("plots/within_stroke.svg")).unwrap();
+    assert!(
+        svg.contains("trajectory_substeps.csv"),
+        "the instantaneous force's legend"
+    );
+    assert!(out.join("plots/within_stroke.png").is_file());
     let o = vinsect(&["run", "r/scenario.toml", "--out", "again"], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(
@@ -201,4 +210,8 @@ fn resolved_run_writes_its_outputs() {
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("a/summary.json")).unwrap())
             .unwrap();
     assert_eq!(s["mode"], "averaged");
+    let o = vinsect(&["plot", "a"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.path().join("a/plots/forces.svg").is_file());
+    assert!(!dir.path().join("a/plots/within_stroke.svg").exists());
 }

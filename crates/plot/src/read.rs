@@ -63,6 +63,40 @@ struct Row {
     saturated: u8,
 }
 
+/// The columns of `trajectory_substeps.csv`, in order (a resolved run with
+/// `--every-substep`).
+pub const SUBSTEPS_HEADER: [&str; 9] = [
+    "t_s",
+    "x_m",
+    "y_m",
+    "vx_m_s",
+    "vy_m_s",
+    "p_n",
+    "h_n",
+    "phi_w_deg",
+    "alpha_prime_deg",
+];
+
+/// One integrator step of a resolved flight (one row of `trajectory_substeps.csv`; units in
+/// the names): the state at its start and the instantaneous force of one wing there.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[allow(missing_docs)] // The fields are the columns of SUBSTEPS_HEADER.
+pub struct SubstepSample {
+    pub t_s: f64,
+    pub x_m: f64,
+    pub y_m: f64,
+    pub vx_m_s: f64,
+    pub vy_m_s: f64,
+    /// Horizontal instantaneous force of one wing (N).
+    pub p_n: f64,
+    /// Vertical instantaneous force of one wing (N).
+    pub h_n: f64,
+    /// Flapping angle φ_w (°).
+    pub phi_w_deg: f64,
+    /// Feathering angle α' (°).
+    pub alpha_prime_deg: f64,
+}
+
 /// What a run's `summary.json` adds to its trajectory (each absent if not there).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct RunInfo {
@@ -78,6 +112,8 @@ pub struct RunInfo {
     pub dt_s: Option<f64>,
     /// The position after the last step (m).
     pub final_position: Option<(f64, f64)>,
+    /// Resolved mode: integrator steps per wing beat, N_τ.
+    pub substeps_per_beat: Option<usize>,
 }
 
 /// A run in memory: its recorded steps and what its summary says.
@@ -87,7 +123,14 @@ pub struct RunData {
     pub samples: Vec<Sample>,
     /// From `summary.json`.
     pub info: RunInfo,
+    /// A resolved run with `trajectory_substeps.csv`: its last
+    /// [`WITHIN_STROKE_BEATS`] beats of integrator steps (the file of a long flight is tens
+    /// of MB; the figure shows only these).
+    pub substeps: Option<Vec<SubstepSample>>,
 }
+
+/// The wing beats of `trajectory_substeps.csv` that [`read_run`] keeps: the last ones.
+pub const WITHIN_STROKE_BEATS: usize = 4;
 
 fn csv_error(path: &Path, e: &csv::Error, header: &[String]) -> PlotError {
     let line = e.position().map(csv::Position::line);
@@ -243,21 +286,73 @@ pub fn read_summary(path: &Path) -> Result<Option<RunInfo>, PlotError> {
         weight_n: num("/weight_n"),
         dt_s: num("/dt_s"),
         final_position: num("/final_state/x_m").zip(num("/final_state/y_m")),
+        substeps_per_beat: v
+            .get("substeps_per_beat")
+            .and_then(Value::as_u64)
+            .and_then(|n| usize::try_from(n).ok())
+            .filter(|n| *n > 0),
     }))
 }
 
-/// Reads a run folder: `trajectory.csv` and, if there, `summary.json`. The run's name
-/// is the folder's.
+/// Reads the last `keep` rows of a `trajectory_substeps.csv`, streaming the file. Every
+/// cell must hold a number.
 ///
 /// # Errors
-/// As [`read_trajectory`] and [`read_summary`].
+/// [`PlotError::Read`], a header other than [`SUBSTEPS_HEADER`]
+/// ([`PlotError::BadHeader`]), a row of the wrong length ([`PlotError::Csv`]), an empty or
+/// non-numeric cell ([`PlotError::BadCell`]), no rows ([`PlotError::NoData`]).
+pub fn read_substeps_tail(path: &Path, keep: usize) -> Result<Vec<SubstepSample>, PlotError> {
+    let mut rdr = open(path)?;
+    let head = header(&mut rdr, path)?;
+    if head != SUBSTEPS_HEADER {
+        return Err(PlotError::BadHeader {
+            path: path.to_path_buf(),
+            message: format!("expected `{}`", SUBSTEPS_HEADER.join(",")),
+        });
+    }
+    let mut tail = std::collections::VecDeque::with_capacity(keep.min(1 << 16) + 1);
+    for rec in rdr.deserialize::<SubstepSample>() {
+        let row = rec.map_err(|e| csv_error(path, &e, &head))?;
+        if tail.len() == keep {
+            tail.pop_front();
+        }
+        if keep > 0 {
+            tail.push_back(row);
+        }
+    }
+    if tail.is_empty() {
+        return Err(PlotError::NoData {
+            path: path.to_path_buf(),
+            reason: "no data rows".into(),
+        });
+    }
+    Ok(tail.into())
+}
+
+/// Reads a run folder: `trajectory.csv` and, if there, `summary.json` and (with the
+/// summary's `substeps_per_beat`) the last [`WITHIN_STROKE_BEATS`] beats of
+/// `trajectory_substeps.csv`. The run's name is the folder's.
+///
+/// # Errors
+/// As [`read_trajectory`], [`read_summary`] and [`read_substeps_tail`].
 pub fn read_run(dir: &Path) -> Result<RunData, PlotError> {
     let samples = read_trajectory(&dir.join("trajectory.csv"))?;
     let mut info = read_summary(&dir.join("summary.json"))?.unwrap_or_default();
     if let Some(name) = dir.file_name() {
         info.name = name.to_string_lossy().into_owned();
     }
-    Ok(RunData { samples, info })
+    let sub_path = dir.join("trajectory_substeps.csv");
+    let substeps = match info.substeps_per_beat {
+        Some(n) if sub_path.is_file() => {
+            Some(read_substeps_tail(&sub_path, WITHIN_STROKE_BEATS * n)?)
+        }
+        _ => None,
+    };
+    Ok(RunData {
+        samples,
+        info,
+        substeps,
+    })
 }
 
 /// A CSV table with a header, cells as text (sweeps, and any later tabular output).
@@ -306,4 +401,54 @@ pub fn read_table(path: &Path) -> Result<Table, PlotError> {
         header,
         rows,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn substeps_file(dir: &Path, rows: usize) -> PathBuf {
+        let mut text = SUBSTEPS_HEADER.join(",") + "\n";
+        for i in 0..rows {
+            text += &format!("{},0,0,0,{},0,{},0,55\n", i as f64 * 1e-4, i, 2 * i);
+        }
+        let path = dir.join("trajectory_substeps.csv");
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    /// The tail is the last rows, in order, whatever the file's length.
+    #[test]
+    fn the_substeps_tail_is_the_last_rows() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = substeps_file(dir.path(), 1000);
+        let tail = read_substeps_tail(&path, 64).unwrap();
+        assert_eq!(tail.len(), 64);
+        assert_eq!(tail[0].vy_m_s, 936.0);
+        assert_eq!(tail[63].vy_m_s, 999.0);
+        assert_eq!(tail[63].h_n, 1998.0);
+        assert_eq!(read_substeps_tail(&path, 5000).unwrap().len(), 1000);
+    }
+
+    /// A wrong header, a bad cell and an empty file are errors naming the file.
+    #[test]
+    fn bad_substeps_files_are_errors() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("trajectory_substeps.csv");
+        std::fs::write(&path, "t_s,x_m\n0,0\n").unwrap();
+        assert!(matches!(
+            read_substeps_tail(&path, 8),
+            Err(PlotError::BadHeader { .. })
+        ));
+        std::fs::write(&path, SUBSTEPS_HEADER.join(",") + "\n0,0,0,0,x,0,0,0,0\n").unwrap();
+        assert!(matches!(
+            read_substeps_tail(&path, 8),
+            Err(PlotError::BadCell { .. })
+        ));
+        std::fs::write(&path, SUBSTEPS_HEADER.join(",") + "\n").unwrap();
+        assert!(matches!(
+            read_substeps_tail(&path, 8),
+            Err(PlotError::NoData { .. })
+        ));
+    }
 }

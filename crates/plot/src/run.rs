@@ -6,10 +6,11 @@ use crate::figure::{
     Anchor, BLACK, BLUE, Figure, GREEN, GREY, Legend, Note, Panel, RefLine, Series, Span, Style,
     VERMILLION,
 };
-use crate::read::{RunData, Sample};
+use crate::read::{RunData, Sample, SubstepSample};
 
 /// The standard figures of a run, titled with its name: `path`, `inputs`, `forces`,
-/// and `input_deviations` when the summary gives the trim.
+/// `input_deviations` when the summary gives the trim, and `within_stroke` for a resolved
+/// run with its substeps.
 pub fn run_figures(run: &RunData) -> Vec<(String, Figure)> {
     let name = &run.info.name;
     let titled = |fig: Figure, what: &str| {
@@ -36,7 +37,134 @@ pub fn run_figures(run: &RunData) -> Vec<(String, Figure)> {
             titled(fig, "Inputs about the trim"),
         ));
     }
+    if let Some((fig, beats)) = within_stroke_figure(run) {
+        out.push((
+            "within_stroke".to_string(),
+            titled(
+                fig,
+                &format!("The last {beats} wing beats, within the stroke"),
+            ),
+        ));
+    }
     out
+}
+
+/// A resolved run's last beats at every integrator step (docs/model.md §9.2): ẋ and ẏ,
+/// with the states the controller sees at the beats' starts (`trajectory.csv`), and the
+/// instantaneous vertical force of both wings against its beat mean, the controller
+/// updates marked; with the number of beats. `None` without substeps.
+pub fn within_stroke_figure(run: &RunData) -> Option<(Figure, usize)> {
+    let subs: &[SubstepSample] = run.substeps.as_deref().filter(|s| s.len() >= 2)?;
+    let (t0, t1) = (subs[0].t_s, subs[subs.len() - 1].t_s);
+    let ms = |t: f64| 1e3 * t;
+    // The beats shown: the records whose beat starts within the substeps' span.
+    let beats: Vec<&Sample> = run
+        .samples
+        .iter()
+        .filter(|r| r.t_s >= t0 - 1e-12 && r.t_s <= t1)
+        .collect();
+    let (scale, y_label, weight) = match run.info.weight_n {
+        Some(w) if w > 0.0 => (1.0 / w, "2H / (m g)", Some(1.0)),
+        _ => (1e6, "2H (µN)", None),
+    };
+    let updates = |mut p: Panel, label: bool| {
+        for (k, r) in beats.iter().enumerate() {
+            let text = if label && k == 0 {
+                "controller update"
+            } else {
+                ""
+            };
+            p = p.line(RefLine::v(ms(r.t_s), text).color(GREY));
+        }
+        p
+    };
+    // Room above the periodic curves for the legend (no corner of such a panel is empty).
+    let headroom = |values: &mut dyn Iterator<Item = f64>| {
+        let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+        let span = (hi - lo).max(1e-12 * hi.abs().max(1.0));
+        (lo - 0.05 * span, hi + 0.55 * span)
+    };
+    let velocity =
+        |name: &str, label: &str, of: fn(&SubstepSample) -> f64, at: fn(&Sample) -> f64, color| {
+            let (lo, hi) = headroom(&mut subs.iter().map(of));
+            Panel::new("t (ms)", name)
+                .series(
+                    Series::line(label, subs.iter().map(|s| (ms(s.t_s), of(s))).collect())
+                        .color(color),
+                )
+                .series(
+                    Series::markers(
+                        "at the beat's start (trajectory.csv)",
+                        beats.iter().map(|r| (ms(r.t_s), at(r))).collect(),
+                    )
+                    .color(BLACK),
+                )
+                .y_range(lo, hi)
+                .legend(Legend::UpperLeft)
+        };
+    // The beat mean of 2H as a step over each beat (the record's force is the beat's mean).
+    let mut mean = Vec::new();
+    for (k, r) in beats.iter().enumerate() {
+        let end = beats.get(k + 1).map_or(t1, |n| n.t_s);
+        mean.push((ms(r.t_s), 2.0 * r.h_n * scale));
+        mean.push((ms(end), 2.0 * r.h_n * scale));
+    }
+    let (lo, hi) = headroom(
+        &mut subs
+            .iter()
+            .map(|s| 2.0 * s.h_n * scale)
+            .chain(mean.iter().map(|p| p.1))
+            .chain(weight),
+    );
+    let mut force = Panel::new("t (ms)", y_label)
+        .series(
+            Series::line(
+                "instantaneous (trajectory_substeps.csv)",
+                subs.iter()
+                    .map(|s| (ms(s.t_s), 2.0 * s.h_n * scale))
+                    .collect(),
+            )
+            .color(BLUE),
+        )
+        .series(Series::dashed("beat mean (trajectory.csv)", mean).color(VERMILLION))
+        .y_range(lo, hi)
+        .legend(Legend::UpperLeft);
+    if let Some(w) = weight {
+        force = force.line(RefLine::h(w, "weight").label_at(ms(t1), Anchor::SW));
+    }
+    let fig = Figure::new(14.0)
+        .panel(
+            updates(
+                velocity(
+                    "ẋ (m/s)",
+                    "ẋ, every integrator step",
+                    |s| s.vx_m_s,
+                    |r| r.vx_m_s,
+                    BLUE,
+                ),
+                false,
+            )
+            .tag("(a)"),
+        )
+        .panel(
+            updates(
+                velocity(
+                    "ẏ (m/s)",
+                    "ẏ, every integrator step",
+                    |s| s.vy_m_s,
+                    |r| r.vy_m_s,
+                    GREEN,
+                ),
+                true,
+            )
+            .tag("(b)")
+            .legend(Legend::Hidden),
+        )
+        .panel(updates(force, false).tag("(c)"))
+        .share_x();
+    Some((fig, beats.len()))
 }
 
 /// The step Δt of a run: from the summary, else from the first two samples.
@@ -331,6 +459,39 @@ mod tests {
         assert_eq!(right_of(1.0, 1.0), Anchor::SE);
         assert_eq!(right_of(1.0, -1.0), Anchor::SW);
         assert_eq!(right_of(1.0, 0.0), Anchor::S);
+    }
+
+    /// The within-stroke figure exists only with substeps, and shows the beats whose start
+    /// lies within them.
+    #[test]
+    fn the_within_stroke_figure_shows_the_beats_of_the_substeps() {
+        let samples: Vec<Sample> = (0..10).map(|k| sample(k as f64 * 0.005, false)).collect();
+        let mut run = RunData {
+            samples,
+            ..RunData::default()
+        };
+        assert!(within_stroke_figure(&run).is_none());
+        // The last three beats (from t = 0.035 s), 64 steps each.
+        run.substeps = Some(
+            (0..192)
+                .map(|j| SubstepSample {
+                    t_s: 0.035 + j as f64 * 0.005 / 64.0,
+                    x_m: 0.0,
+                    y_m: 0.0,
+                    vx_m_s: 0.0,
+                    vy_m_s: (j as f64).sin(),
+                    p_n: 0.0,
+                    h_n: 1e-5,
+                    phi_w_deg: 0.0,
+                    alpha_prime_deg: 55.0,
+                })
+                .collect(),
+        );
+        let (fig, beats) = within_stroke_figure(&run).unwrap();
+        assert_eq!(beats, 3);
+        assert_eq!(fig.panels.len(), 3);
+        let names: Vec<String> = run_figures(&run).into_iter().map(|(n, _)| n).collect();
+        assert!(names.contains(&"within_stroke".to_string()), "{names:?}");
     }
 
     #[test]
