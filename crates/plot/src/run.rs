@@ -50,7 +50,7 @@ pub fn run_figures(run: &RunData) -> Vec<(String, Figure)> {
 }
 
 /// A resolved run's last beats at every integrator step (docs/model.md §9.2): ẋ and ẏ,
-/// with the states the controller sees at the beats' starts (`trajectory.csv`), and the
+/// with the states at the beats' starts (`trajectory.csv`'s rows), and the
 /// instantaneous vertical force of both wings against its beat mean, the controller
 /// updates marked; with the number of beats. `None` without substeps.
 pub fn within_stroke_figure(run: &RunData) -> Option<(Figure, usize)> {
