@@ -21,6 +21,7 @@ use vinsect_scenario::envelope::Envelope;
 
 use crate::convert::{Source, config_from, config_to_py, json_to_py, read_text, with_overrides};
 use crate::error::Failure;
+use crate::tables::column_dict;
 
 /// How often a flight or a sweep on the main thread looks for Ctrl-C.
 pub const SIGNAL_INTERVAL: Duration = Duration::from_millis(50);
@@ -116,43 +117,45 @@ struct Flown {
     phi_bar_deg: f64,
 }
 
-/// Columns of `trajectory.csv` from the records, as the CSV writes them.
-fn columns(records: &[Record]) -> ([Vec<f64>; 11], Vec<bool>) {
-    let mut cols: [Vec<f64>; 11] = Default::default();
-    for c in &mut cols {
-        c.reserve_exact(records.len());
-    }
-    let mut saturated = Vec::with_capacity(records.len());
-    for r in records {
-        let row = [
-            r.t,
-            r.state[0],
-            r.state[1],
-            r.state[2],
-            r.state[3],
-            r.input.theta.to_degrees(),
-            r.input.phi.to_degrees(),
-            r.force.x,
-            r.force.y,
-            r.target.x,
-            r.target.y,
-        ];
-        for (c, v) in cols.iter_mut().zip(row) {
-            c.push(v);
-        }
-        saturated.push(r.saturated);
-    }
-    (cols, saturated)
+/// The values of `trajectory.csv`'s numeric columns in one record, as the CSV writes them
+/// (`saturated`, the twelfth, is a bool).
+fn trajectory_row(r: &Record) -> [f64; 11] {
+    [
+        r.t,
+        r.state[0],
+        r.state[1],
+        r.state[2],
+        r.state[3],
+        r.input.theta.to_degrees(),
+        r.input.phi.to_degrees(),
+        r.force.x,
+        r.force.y,
+        r.target.x,
+        r.target.y,
+    ]
+}
+
+/// The values of `trajectory_substeps.csv`'s columns in one substep, as its writer computes
+/// them.
+fn substep_row(s: &Substep) -> [f64; 9] {
+    [
+        s.t,
+        s.state[0],
+        s.state[1],
+        s.state[2],
+        s.state[3],
+        s.force.x,
+        s.force.y,
+        s.flap.to_degrees(),
+        s.feather.to_degrees(),
+    ]
 }
 
 impl Run {
     fn new(py: Python<'_>, flown: Flown) -> PyResult<Self> {
-        let trajectory = PyDict::new(py);
-        let (cols, saturated) = columns(&flown.records);
         let names: Vec<&str> = TRAJECTORY_HEADER.split(',').collect();
-        for (name, col) in names.iter().zip(cols) {
-            trajectory.set_item(name, PyArray1::from_vec(py, col))?;
-        }
+        let trajectory = column_dict(py, names.iter().copied(), &flown.records, trajectory_row)?;
+        let saturated: Vec<bool> = flown.records.iter().map(|r| r.saturated).collect();
         trajectory.set_item(names[11], PyArray1::from_vec(py, saturated))?;
         let summary_text = format!(
             "{}\n",
@@ -161,11 +164,7 @@ impl Run {
         let substeps_columns = match &flown.substeps {
             None => None,
             Some(subs) => {
-                let d = PyDict::new(py);
-                for (name, col) in SUBSTEPS_HEADER.split(',').zip(substep_columns(subs)) {
-                    d.set_item(name, PyArray1::from_vec(py, col))?;
-                }
-                Some(d.unbind())
+                Some(column_dict(py, SUBSTEPS_HEADER.split(','), subs, substep_row)?.unbind())
             }
         };
         Ok(Self {
@@ -401,32 +400,6 @@ impl Observer for Watch {
         }
         ControlFlow::Continue(())
     }
-}
-
-/// The columns of `trajectory_substeps.csv` (`SUBSTEPS_HEADER`'s order), as its writer
-/// computes them.
-fn substep_columns(substeps: &[Substep]) -> [Vec<f64>; 9] {
-    let mut cols: [Vec<f64>; 9] = Default::default();
-    for c in &mut cols {
-        c.reserve_exact(substeps.len());
-    }
-    for s in substeps {
-        let row = [
-            s.t,
-            s.state[0],
-            s.state[1],
-            s.state[2],
-            s.state[3],
-            s.force.x,
-            s.force.y,
-            s.flap.to_degrees(),
-            s.feather.to_degrees(),
-        ];
-        for (c, v) in cols.iter_mut().zip(row) {
-            c.push(v);
-        }
-    }
-    cols
 }
 
 /// Assembles and flies `config` as `vinsect run` does, watching for Ctrl-C.

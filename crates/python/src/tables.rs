@@ -1,11 +1,38 @@
 //! What `vinsect.sweep` and `vinsect.envelope` return share: a table of NumPy columns read
-//! from a CSV, the CSV's text and the TOML the CLI writes beside it.
+//! from a CSV, the CSV's text and the TOML the CLI writes beside it; and the columns of
+//! rows computed in memory (a run's trajectory and substeps, a wing-beat trace).
 
 use std::path::Path;
 
+use numpy::PyArray1;
 use pyo3::exceptions::{PyImportError, PyOSError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+
+/// The N columns of `items`, `row` giving each item's N values.
+pub fn columns_of<T, const N: usize>(items: &[T], row: impl Fn(&T) -> [f64; N]) -> [Vec<f64>; N] {
+    let mut cols: [Vec<f64>; N] = std::array::from_fn(|_| Vec::with_capacity(items.len()));
+    for item in items {
+        for (c, v) in cols.iter_mut().zip(row(item)) {
+            c.push(v);
+        }
+    }
+    cols
+}
+
+/// The columns of `items` as a dict of 1-D float64 arrays named by `names` (in order).
+pub fn column_dict<'py, 'a, T, const N: usize>(
+    py: Python<'py>,
+    names: impl IntoIterator<Item = &'a str>,
+    items: &[T],
+    row: impl Fn(&T) -> [f64; N],
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (name, col) in names.into_iter().zip(columns_of(items, row)) {
+        d.set_item(name, PyArray1::from_vec(py, col))?;
+    }
+    Ok(d)
+}
 
 use crate::run::write_atomically;
 

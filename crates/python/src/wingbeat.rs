@@ -11,49 +11,35 @@ use vinsect_scenario::wingbeat::{
 
 use crate::convert::load_config;
 use crate::error::Failure;
+use crate::tables::column_dict;
 
 /// Largest accepted `samples` (as the CLI's `--samples`).
 const MAX_SAMPLES: i64 = 1_000_000;
 
 /// The samples as a dict of float64 arrays named as the columns of `wingbeat.csv`.
 fn sample_columns<'py>(py: Python<'py>, s: &[TraceSample]) -> PyResult<Bound<'py, PyDict>> {
-    let cols: [Vec<f64>; 8] = [
-        s.iter().map(|x| x.tau_over_period).collect(),
-        s.iter().map(|x| x.phi_w_deg).collect(),
-        s.iter().map(|x| x.alpha_deg).collect(),
-        s.iter().map(|x| x.alpha_effective_deg).collect(),
-        s.iter().map(|x| x.p_n).collect(),
-        s.iter().map(|x| x.h_n).collect(),
-        s.iter().map(|x| x.p_added_mass_n).collect(),
-        s.iter().map(|x| x.h_added_mass_n).collect(),
-    ];
-    let d = PyDict::new(py);
-    for (name, col) in WINGBEAT_HEADER.split(',').zip(cols) {
-        d.set_item(name, PyArray1::from_vec(py, col))?;
-    }
-    Ok(d)
+    column_dict(py, WINGBEAT_HEADER.split(','), s, |x| {
+        [
+            x.tau_over_period,
+            x.phi_w_deg,
+            x.alpha_deg,
+            x.alpha_effective_deg,
+            x.p_n,
+            x.h_n,
+            x.p_added_mass_n,
+            x.h_added_mass_n,
+        ]
+    })
 }
 
 /// The lift and drag split as a dict of float64 arrays.
 fn lift_drag_columns<'py>(py: Python<'py>, l: &[LiftDrag]) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item(
-        "p_lift_n",
-        PyArray1::from_vec(py, l.iter().map(|x| x.p_lift_n).collect()),
-    )?;
-    d.set_item(
-        "h_lift_n",
-        PyArray1::from_vec(py, l.iter().map(|x| x.h_lift_n).collect()),
-    )?;
-    d.set_item(
-        "p_drag_n",
-        PyArray1::from_vec(py, l.iter().map(|x| x.p_drag_n).collect()),
-    )?;
-    d.set_item(
-        "h_drag_n",
-        PyArray1::from_vec(py, l.iter().map(|x| x.h_drag_n).collect()),
-    )?;
-    Ok(d)
+    column_dict(
+        py,
+        ["p_lift_n", "h_lift_n", "p_drag_n", "h_drag_n"],
+        l,
+        |x| [x.p_lift_n, x.h_lift_n, x.p_drag_n, x.h_drag_n],
+    )
 }
 
 /// The instantaneous force of one wing over one wing beat at stroke angle `theta_deg`,
