@@ -6,6 +6,8 @@ use clap::Args;
 use vinsect_plot::animate::{self, FlightData, Options};
 use vinsect_plot::read::{read_table, read_trajectory};
 
+use vinsect_scenario::input::Kind;
+
 use crate::error::CliError;
 use crate::output::{outln, read_text};
 
@@ -98,7 +100,7 @@ fn read(dir: &Path) -> Result<FlightData, CliError> {
     };
     let toml = dir.join("scenario.toml");
     let config = if toml.exists() {
-        let text = read_text(&toml)?;
+        let text = read_text(&toml, Kind::CONFIG)?;
         vinsect_scenario::parse(&text).map_err(|e| CliError::config_in(&toml, e))?
     } else {
         vinsect_scenario::Config::default()

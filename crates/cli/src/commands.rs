@@ -17,13 +17,14 @@ use vinsect_scenario::{
 
 use crate::error::CliError;
 use crate::folder::{Outputs, SetKind, Staging, WriteBehind, write_synced};
-use crate::output::{csv_io, errln, outln, print_json, read_text};
+use crate::output::{csv_io, errln, outln, print_json, read_error, read_text};
+use vinsect_scenario::input::{Kind, TableFileError};
 
 /// Loads the configuration from `--config FILE`, or the defaults.
 pub(crate) fn load_config(path: Option<&PathBuf>) -> Result<Config, CliError> {
     match path {
         Some(p) => {
-            let text = read_text(p)?;
+            let text = read_text(p, Kind::CONFIG)?;
             let mut config: Config = vinsect_scenario::validate::from_toml(&text)
                 .map_err(|e| CliError::config_in(p, e))?;
             read_beat_table(&mut config, p)?;
@@ -37,33 +38,13 @@ pub(crate) fn load_config(path: Option<&PathBuf>) -> Result<Config, CliError> {
 /// Reads `wing.kinematics.table_file` (relative to the scenario file's folder) into
 /// `wing.kinematics.table`, for `kind = "table"`; errors name the file and line.
 fn read_beat_table(config: &mut Config, scenario: &std::path::Path) -> Result<(), CliError> {
-    let k = &config.wing.kinematics;
-    if k.kind != vinsect_scenario::config::KinematicsKind::Table {
-        return Ok(());
-    }
-    let Some(file) = k.table_file.clone() else {
-        return Ok(());
-    };
-    let path = scenario
-        .parent()
-        .map_or_else(|| PathBuf::from(&file), |d| d.join(&file));
-    let text = read_text(&path).map_err(|e| e.naming("read the `wing.kinematics.table_file`"))?;
-    let rows = vinsect_scenario::config::beat_table_from_csv(&text).map_err(|(line, what)| {
-        CliError::config_in(
-            scenario,
-            ConfigError::Invalid {
-                key: format!(
-                    "wing.kinematics.table_file `{}` line {line}",
-                    path.display()
-                ),
-                value: file.clone(),
-                accepted: what,
-            },
-        )
-    })?;
-    config.wing.kinematics.table_file = Some(path.display().to_string());
-    config.wing.kinematics.table = Some(rows);
-    Ok(())
+    let folder = scenario.parent().unwrap_or(std::path::Path::new(""));
+    vinsect_scenario::input::read_beat_table(config, folder).map_err(|e| match e {
+        TableFileError::Read { path, source } => {
+            read_error(&path, source).naming("read the `wing.kinematics.table_file`")
+        }
+        TableFileError::Invalid(e) => CliError::config_in(scenario, e),
+    })
 }
 
 /// Cycle-averaged aerodynamic force of one wing at a flight condition, with zero body
@@ -237,6 +218,17 @@ pub struct CareArgs {
 /// Default of `care --max-n`.
 pub const DEFAULT_MAX_CARE_N: usize = 500;
 
+/// The size guard of `care --input` (bytes) for matrices of at most `max_n` rows and
+/// columns: four matrices of max_n² numbers at 64 bytes each (a double printed in full
+/// with its separator and indentation takes ≤ 30), at least the guard of a configuration
+/// (64 MiB, which covers the default n ≤ 500).
+fn care_input_limit(max_n: usize) -> u64 {
+    let n = max_n as u64;
+    n.saturating_mul(n)
+        .saturating_mul(4 * 64)
+        .max(vinsect_scenario::input::MAX_CONFIG_BYTES)
+}
+
 /// The keys of a CARE problem file.
 const CARE_KEYS: [&str; 4] = ["a", "b", "q", "r"];
 
@@ -278,7 +270,7 @@ fn json_matrix(
 
 /// `vinsect care`.
 pub fn care(args: &CareArgs) -> Result<(), CliError> {
-    let text = read_text(&args.input)?;
+    let text = read_text(&args.input, Kind::Config(care_input_limit(args.max_n)))?;
     let v: serde_json::Value = serde_json::from_str(&text).map_err(|source| CliError::Json {
         path: args.input.clone(),
         source,

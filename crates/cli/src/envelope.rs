@@ -12,6 +12,7 @@ use serde_json::json;
 use vinsect_scenario::config::GridAxis;
 use vinsect_scenario::envelope::{self, Envelope, Grid};
 use vinsect_scenario::hover::rows;
+use vinsect_scenario::input::Kind;
 use vinsect_scenario::output::scenario_toml;
 use vinsect_scenario::validate::{MAX_TRIM_SPEED_M_S, check_grid, check_jobs};
 use vinsect_scenario::{Config, ConfigError, flight};
@@ -278,10 +279,10 @@ pub fn load(config: &Config, base: &Path) -> Result<Option<Envelope>, CliError> 
         return Ok(None);
     };
     let path = base.join(file);
-    let csv = crate::output::read_text(&path)
+    let csv = crate::output::read_text(&path, Kind::Table)
         .map_err(|e| e.naming("read the `control.envelope_file`"))?;
     let toml_path = path.with_file_name("scenario.toml");
-    let toml = crate::output::read_text(&toml_path)
+    let toml = crate::output::read_text(&toml_path, Kind::CONFIG)
         .map_err(|e| e.naming("read the scenario.toml beside `control.envelope_file`"))?;
     Envelope::from_files(&csv, &toml)
         .map(Some)

@@ -5,6 +5,8 @@ use std::fmt;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
+use vinsect_scenario::input::{self, Kind, ReadError};
+
 use crate::error::CliError;
 
 /// Writes formatted text to stdout, flushed: a closed pipe is [`CliError::StdoutClosed`]
@@ -49,18 +51,28 @@ pub fn print_json(value: &serde_json::Value) -> Result<(), CliError> {
     )
 }
 
-/// Reads a text file: a failure to read is an I/O error naming the path (exit code 4),
-/// bytes that are not UTF-8 are malformed input (exit code 2).
-pub fn read_text(path: &Path) -> Result<String, CliError> {
-    let bytes = std::fs::read(path).map_err(|e| CliError::io("read", path, e))?;
-    String::from_utf8(bytes).map_err(|e| {
-        let at = e.utf8_error().valid_up_to();
-        let line = e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;
-        CliError::Input(format!(
-            "{}: not UTF-8 text (an invalid byte at offset {at}, line {line}): scenario, sweep and CARE files are UTF-8",
-            path.display()
-        ))
-    })
+/// Reads a text file within the size guard of `kind` (`vinsect_scenario::input`): a
+/// failure to read is an I/O error naming the path (exit code 4); a file beyond the guard
+/// and bytes that are not UTF-8 are malformed input (exit code 2).
+pub fn read_text(path: &Path, kind: Kind) -> Result<String, CliError> {
+    input::read_text(path, kind).map_err(|e| read_error(path, e))
+}
+
+/// [`read_text`], with `None` for a file that does not exist.
+pub fn read_text_if_present(path: &Path, kind: Kind) -> Result<Option<String>, CliError> {
+    match input::read_text(path, kind) {
+        Ok(text) => Ok(Some(text)),
+        Err(ReadError::Io(e)) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(read_error(path, e)),
+    }
+}
+
+/// The CLI's error for a file at `path` that could not be read.
+pub fn read_error(path: &Path, e: ReadError) -> CliError {
+    match e {
+        ReadError::Io(e) => CliError::io("read", path, e),
+        e => CliError::Input(format!("{}: {e}", path.display())),
+    }
 }
 
 /// Writes `files` (name, contents) into `dir`, each replaced atomically: every file is

@@ -17,16 +17,20 @@ use std::time::{Duration, Instant};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
 use rayon::prelude::*;
+use vinsect_scenario::input::Kind;
 use vinsect_scenario::output::{Columns, TrajectoryWriter};
 use vinsect_scenario::sweep::{
     self, Base, FlightOutcome, Row, RowMetrics, Shard, Sweep, SweepError, SweepSpec,
 };
 use vinsect_scenario::validate::check_jobs;
-use vinsect_scenario::{ConfigError, parse, presets};
+use vinsect_scenario::{ConfigError, presets};
 
 use crate::error::CliError;
 use crate::folder::{Busy, FolderLock, META, Outputs};
-use crate::output::{csv_io, errln, outln, read_text, remove_stale_temporaries, write_atomically};
+use crate::output::{
+    csv_io, errln, outln, read_text, read_text_if_present, remove_stale_temporaries,
+    write_atomically,
+};
 
 /// Longest time between two rewrites of `sweep.csv` while flights finish.
 const CHECKPOINT: Duration = Duration::from_millis(500);
@@ -154,7 +158,7 @@ fn load(path: &Path, text: &str) -> Result<Sweep, CliError> {
     let base = match spec.base().map_err(at)? {
         Base::File(f) => {
             let p = path.parent().unwrap_or(Path::new("")).join(f);
-            parse(&read_text(&p)?).map_err(|e| CliError::config_in(&p, e))?
+            crate::commands::load_config(Some(&p))?
         }
         Base::Preset(name) => presets::load(name).map_err(|_| {
             let names: Vec<&str> = presets::PRESETS.iter().map(|p| p.0).collect();
@@ -189,7 +193,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
         .thread_name(|i| format!("sweep-{i}"))
         .build()
         .map_err(|source| CliError::Threads { jobs, source })?;
-    let sweep = load(&args.sweep, &read_text(&args.sweep)?)?;
+    let sweep = load(&args.sweep, &read_text(&args.sweep, Kind::CONFIG)?)?;
     // Every grid point is checked before any flight; the first invalid one is reported.
     if let Some(i) = pool.install(|| {
         (0..sweep.len())
@@ -394,28 +398,25 @@ fn resumable_rows(
     out: &Path,
 ) -> Result<BTreeMap<usize, String>, CliError> {
     let toml_path = out.join("sweep.toml");
-    match std::fs::read_to_string(&toml_path) {
-        Ok(t) if t == resolved => {}
-        Ok(_) => {
+    match read_text_if_present(&toml_path, Kind::CONFIG)? {
+        Some(t) if t == resolved => {}
+        Some(_) => {
             return Err(CliError::Input(format!(
                 "{} is a different sweep: --resume continues the same sweep only (choose another --out, or drop --resume to start over)",
                 toml_path.display()
             )));
         }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+        None => {
             errln!(
                 "note: nothing to resume in {}: flying the whole sweep",
                 out.display()
             );
             return Ok(BTreeMap::new());
         }
-        Err(e) => return Err(CliError::io("read", &toml_path, e)),
     }
     let csv_path = out.join("sweep.csv");
-    let text = match std::fs::read_to_string(&csv_path) {
-        Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(BTreeMap::new()),
-        Err(e) => return Err(CliError::io("read", &csv_path, e)),
+    let Some(text) = read_text_if_present(&csv_path, Kind::Table)? else {
+        return Ok(BTreeMap::new());
     };
     let (rows, dropped) = sweep
         .parse_csv(&text)
@@ -676,12 +677,12 @@ pub fn sweep_merge(args: &SweepMergeArgs) -> Result<(), CliError> {
         }
     }
     let first_toml = args.shards[0].join("sweep.toml");
-    let resolved = read_text(&first_toml)?;
+    let resolved = read_text(&first_toml, Kind::CONFIG)?;
     let sweep = load(&first_toml, &resolved)?;
     let mut rows = BTreeMap::new();
     for dir in &args.shards {
         let toml_path = dir.join("sweep.toml");
-        if read_text(&toml_path)? != resolved {
+        if read_text(&toml_path, Kind::CONFIG)? != resolved {
             return Err(CliError::Input(format!(
                 "{} is a different sweep from {}: merge shards of one sweep only",
                 toml_path.display(),
@@ -690,7 +691,9 @@ pub fn sweep_merge(args: &SweepMergeArgs) -> Result<(), CliError> {
         }
         let csv_path = dir.join("sweep.csv");
         let in_csv = |source| CliError::sweep_in(&csv_path, source);
-        let (shard_rows, dropped) = sweep.parse_csv(&read_text(&csv_path)?).map_err(in_csv)?;
+        let (shard_rows, dropped) = sweep
+            .parse_csv(&read_text(&csv_path, Kind::Table)?)
+            .map_err(in_csv)?;
         if dropped {
             errln!(
                 "note: {}: its last line was incomplete and is left out",

@@ -646,6 +646,20 @@ fn resource_limits() {
             2,
             &["--jobs", "100000", "1 to 256"],
         ),
+        // A configuration is read up to 64 MiB: a device that never ends, or a large file
+        // given by mistake, is refused by its size before it fills the memory.
+        case(&[], &["run", "/dev/zero", "--out", "out"], 2, &["/dev/zero", "64 MiB"]),
+        case(&[], &["hover", "--config", "/dev/zero"], 2, &["/dev/zero", "64 MiB"]),
+        case(&[], &["sweep", "/dev/zero", "--out", "out", "--dry-run"], 2, &["/dev/zero", "64 MiB"]),
+        case(&[], &["care", "--input", "/dev/zero"], 2, &["/dev/zero", "64 MiB"]),
+        Case {
+            files: vec![("big.toml", vec![b'#'; 65 << 20])],
+            args: ["run", "big.toml", "--out", "out"].map(String::from).to_vec(),
+            code: 2,
+            fragments: ["big.toml", "65.0 MiB is more than a configuration may hold (64 MiB)"]
+                .map(String::from)
+                .to_vec(),
+        },
     ]);
 }
 

@@ -6,7 +6,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{stderr, vinsect};
+use common::{ok, read, stderr, vinsect};
 
 fn hover_phi(dir: &Path, name: &str, text: &str) -> f64 {
     let file = dir.join(name);
@@ -237,4 +237,60 @@ fn every_variant_traces_to_its_forces() {
             assert!(effect > least, "{name}: {force:?} vs the default {d:?}");
         }
     }
+}
+
+/// A measured beat read from `table_file` is kept in the run's `scenario.toml` (as rows,
+/// and the file's path as read), so the run's scenario flies again from its own folder
+/// with the same bits, and a sweep whose base file names the table flies it.
+#[test]
+fn a_measured_beat_is_read_wherever_its_scenario_is_loaded() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::create_dir(d.join("sc")).unwrap();
+    std::fs::write(d.join("sc/beat.csv"), sinusoid_csv(64)).unwrap();
+    std::fs::write(
+        d.join("sc/s.toml"),
+        "[wing.kinematics]\nkind = \"table\"\ntable_file = \"beat.csv\"\n[sim]\nduration_s = 0.1\n",
+    )
+    .unwrap();
+    ok(&vinsect(&["run", "sc/s.toml", "--out", "first"], d));
+    // The run's scenario names the file relative to the working folder, not to `first/`:
+    // before, it was looked for as first/sc/beat.csv (exit code 4).
+    let again = vinsect(&["run", "first/scenario.toml", "--out", "again"], d);
+    ok(&again);
+    assert_eq!(
+        read(d.join("first/trajectory.csv")),
+        read(d.join("again/trajectory.csv")),
+        "the run's own scenario.toml flies the same flight"
+    );
+    // A sweep whose base scenario is the file: the table is read relative to it.
+    std::fs::write(
+        d.join("sc/w.toml"),
+        "base = \"s.toml\"\n[[param]]\npath = \"insect.mass_kg\"\nvalues = [2e-6]\n",
+    )
+    .unwrap();
+    let o = vinsect(&["sweep", "sc/w.toml", "--out", "sw", "--jobs", "1"], d);
+    ok(&o);
+    let csv = read(d.join("sw/sweep.csv"));
+    assert!(
+        csv.lines().nth(1).is_some_and(|l| l.contains(",ok,")),
+        "{csv}"
+    );
+    // The same file edited into another beat gives another flight: the file is read.
+    let narrower: String = sinusoid_csv(64)
+        .lines()
+        .enumerate()
+        .map(|(i, l)| match (i, l.rsplit_once(',')) {
+            (0, _) | (_, None) => format!("{l}\n"),
+            (_, Some((head, alpha))) => {
+                format!("{head},{}\n", alpha.parse::<f64>().unwrap() * 50.0 / 55.0)
+            }
+        })
+        .collect();
+    std::fs::write(d.join("sc/beat.csv"), narrower).unwrap();
+    ok(&vinsect(&["run", "sc/s.toml", "--out", "edited"], d));
+    assert_ne!(
+        read(d.join("first/trajectory.csv")),
+        read(d.join("edited/trajectory.csv"))
+    );
 }

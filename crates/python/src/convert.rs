@@ -8,9 +8,10 @@ use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyPermissionError, PyType
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use toml::{Table, Value};
+use vinsect_scenario::input::{self, Kind, ReadError, TableFileError};
 use vinsect_scenario::sweep::{apply, check_path};
-use vinsect_scenario::validate::from_table;
-use vinsect_scenario::{Config, parse};
+use vinsect_scenario::validate::{from_table, from_toml};
+use vinsect_scenario::{Config, ConfigError, parse};
 
 use crate::error::Failure;
 
@@ -60,25 +61,60 @@ pub fn type_name(obj: &Bound<'_, PyAny>) -> String {
         .map_or_else(|_| "an object".into(), |n| n.to_string())
 }
 
-/// Reads a text file; failures are `OSError`s naming the path.
-pub fn read_text(path: &Path) -> Result<String, Failure> {
-    std::fs::read_to_string(path).map_err(|e| {
-        let message = format!("cannot read {}: {e}", path.display());
-        Failure::Py(match e.kind() {
-            std::io::ErrorKind::NotFound => PyFileNotFoundError::new_err(message),
-            std::io::ErrorKind::PermissionDenied => PyPermissionError::new_err(message),
-            _ => PyOSError::new_err(message),
-        })
-    })
+/// Reads a text file within the size guard of `kind` (`vinsect_scenario::input`, as the
+/// CLI); failures to read are `OSError`s naming the path, a file beyond the guard or not
+/// UTF-8 a `ConfigError` naming it.
+pub fn read_text(path: &Path, kind: Kind) -> Result<String, Failure> {
+    input::read_text(path, kind).map_err(|e| read_failure(path, e))
+}
+
+/// The exception for a file at `path` that could not be read.
+fn read_failure(path: &Path, e: ReadError) -> Failure {
+    match e {
+        ReadError::Io(e) => {
+            let message = format!("cannot read {}: {e}", path.display());
+            Failure::Py(match e.kind() {
+                std::io::ErrorKind::NotFound => PyFileNotFoundError::new_err(message),
+                std::io::ErrorKind::PermissionDenied => PyPermissionError::new_err(message),
+                _ => PyOSError::new_err(message),
+            })
+        }
+        e => Failure::Config {
+            message: format!("{}: {e}", path.display()),
+            key: None,
+        },
+    }
+}
+
+/// The configuration in the scenario file at `path`, validated, with its
+/// `wing.kinematics.table_file` read (relative to the file's folder, as the CLI does);
+/// errors name the file.
+pub fn config_from_file(path: &Path) -> Result<Config, Failure> {
+    let text = read_text(path, Kind::CONFIG)?;
+    let in_file = |e: ConfigError| Failure::from(e).in_file(&path.display().to_string());
+    let mut config: Config = from_toml(&text).map_err(in_file)?;
+    let folder = path.parent().unwrap_or(Path::new(""));
+    input::read_beat_table(&mut config, folder).map_err(|e| match e {
+        TableFileError::Read {
+            path: table,
+            source,
+        } => match read_failure(&table, source) {
+            Failure::Config { message, .. } => Failure::Config {
+                message,
+                key: Some("wing.kinematics.table_file".into()),
+            },
+            other => other,
+        },
+        TableFileError::Invalid(e) => in_file(e),
+    })?;
+    config.validate().map_err(in_file)?;
+    Ok(config)
 }
 
 /// The configuration of `source`, validated; errors from a file name it, as the CLI's do.
 pub fn config_from(source: Source) -> Result<Config, Failure> {
     match source {
-        Source::File(p) => {
-            let text = read_text(&p)?;
-            parse(&text).map_err(|e| Failure::from(e).in_file(&p.display().to_string()))
-        }
+        Source::File(p) => config_from_file(&p),
         Source::Text(t) => Ok(parse(&t)?),
         Source::Table(t) => Ok(from_table(t)?),
     }

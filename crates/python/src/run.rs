@@ -18,6 +18,7 @@ use vinsect_scenario::{Config, ConfigError, ScenarioError, Simulation, presets};
 
 use vinsect_scenario::config::GainKind;
 use vinsect_scenario::envelope::Envelope;
+use vinsect_scenario::input::Kind;
 
 use crate::convert::{Source, config_from, config_to_py, json_to_py, read_text, with_overrides};
 use crate::error::Failure;
@@ -365,8 +366,8 @@ fn load_envelope(config: &Config, folder: &Path) -> Result<Option<Envelope>, Fai
         return Ok(None);
     };
     let path = folder.join(file);
-    let csv = read_text(&path)?;
-    let toml = read_text(&path.with_file_name("scenario.toml"))?;
+    let csv = read_text(&path, Kind::Table)?;
+    let toml = read_text(&path.with_file_name("scenario.toml"), Kind::CONFIG)?;
     Envelope::from_files(&csv, &toml)
         .map(Some)
         .map_err(|e| Failure::from(e).in_file(&path.display().to_string()))

@@ -13,13 +13,13 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rayon::prelude::*;
 use toml::Value;
-use vinsect_scenario::parse;
+use vinsect_scenario::input::Kind;
 use vinsect_scenario::sweep::{
     self, Base, FlightOutcome, Row, RowMetrics, Sweep, SweepError, SweepSpec,
 };
 use vinsect_scenario::validate::check_jobs;
 
-use crate::convert::{Source, read_text, toml_to_py};
+use crate::convert::{Source, config_from_file, read_text, toml_to_py};
 use crate::error::Failure;
 use crate::run::{Interrupt, load_preset, on_main_thread};
 use crate::tables::CsvTable;
@@ -29,7 +29,7 @@ use crate::tables::CsvTable;
 fn load(source: Source) -> Result<Sweep, Failure> {
     let (spec, dir, file) = match source {
         Source::File(p) => {
-            let text = read_text(&p)?;
+            let text = read_text(&p, Kind::CONFIG)?;
             let spec = SweepSpec::parse(&text)
                 .map_err(|e| Failure::from(e).in_file(&p.display().to_string()))?;
             let dir = p.parent().map(Path::to_path_buf).unwrap_or_default();
@@ -48,11 +48,7 @@ fn load(source: Source) -> Result<Sweep, Failure> {
         None => f,
     };
     let base = match spec.base().map_err(|e| in_file(e.into()))? {
-        Base::File(f) => {
-            let p = dir.join(f);
-            parse(&read_text(&p)?)
-                .map_err(|e| Failure::from(e).in_file(&p.display().to_string()))?
-        }
+        Base::File(f) => config_from_file(&dir.join(f))?,
         Base::Preset(name) => load_preset(name).map_err(in_file)?,
         Base::Inline(t) => sweep::config_from_table(t)
             .map_err(|e| in_file(SweepError::Spec(format!("[config]: {e}")).into()))?,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -148,3 +149,23 @@ def test_presets_and_defaults_are_the_cli_ones(cli):
     mine = vinsect.default_config()
     defaults["sim"].pop("duration_s")  # written out in the commented file, key-dependent
     assert mine == defaults
+
+
+def test_a_measured_beat_file_is_read_as_the_cli_reads_it(cli, tmp_path):
+    """`wing.kinematics.table_file`, relative to the scenario file, in runs and sweeps."""
+    sc = tmp_path / "sc"
+    sc.mkdir()
+    rows = ["tau_over_period,stroke_deg,feathering_deg"]
+    for j in range(65):
+        u = j / 64
+        rows.append(f"{u!r},{80 * math.sin(2 * math.pi * u)!r},{55 * math.cos(2 * math.pi * u)!r}")
+    (sc / "beat.csv").write_text("\n".join(rows) + "\n")
+    scenario = sc / "s.toml"
+    scenario.write_text('[wing.kinematics]\nkind = "table"\ntable_file = "beat.csv"\n[sim]\nduration_s = 0.1\n')
+    cli("run", scenario, "--out", tmp_path / "cli")
+    vinsect.run(scenario).save(tmp_path / "py")
+    for name in ("trajectory.csv", "summary.json", "scenario.toml"):
+        assert read(tmp_path / "py" / name) == read(tmp_path / "cli" / name), name
+    (sc / "w.toml").write_text('base = "s.toml"\n[[param]]\npath = "insect.mass_kg"\nvalues = [2e-6]\n')
+    table = vinsect.sweep(sc / "w.toml").table
+    assert list(table["status"]) == ["ok"]

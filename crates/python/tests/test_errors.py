@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -229,3 +230,15 @@ def test_threads_save_into_one_folder(tmp_path):
         t.join()
     assert errors == []
     assert not [p for p in tmp_path.iterdir() if ".tmp-" in p.name]
+
+
+@pytest.mark.skipif(not Path("/dev/zero").exists(), reason="needs /dev/zero")
+def test_a_configuration_that_never_ends_is_refused_by_its_size(tmp_path):
+    for call in (lambda: vinsect.run(Path("/dev/zero")), lambda: vinsect.sweep(Path("/dev/zero"))):
+        with pytest.raises(ConfigError, match="64 MiB") as e:
+            call()
+        assert "/dev/zero" in str(e.value)
+    big = tmp_path / "big.toml"
+    big.write_bytes(b"#" * (65 << 20))
+    with pytest.raises(ConfigError, match=r"65\.0 MiB is more than a configuration may hold"):
+        vinsect.hover(config=big)

@@ -145,8 +145,10 @@ pub(crate) fn checked_kinematics(config: &Config) -> Result<Box<dyn WingKinemati
                 return Err(ConfigError::invalid(
                     "wing.kinematics.table_file",
                     &k.table_file,
-                    "a CSV file tau_over_period,stroke_deg,feathering_deg (read by the \
-                     command-line tool), or rows in `wing.kinematics.table`, when kind = \"table\"",
+                    "a CSV file tau_over_period,stroke_deg,feathering_deg (read relative to \
+                     the scenario file by the command-line tool and the Python package; from \
+                     TOML text or a dict, give the rows), or rows in `wing.kinematics.table`, \
+                     when kind = \"table\"",
                 ));
             };
             let rows: Vec<BeatRow> = table

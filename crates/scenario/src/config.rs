@@ -190,7 +190,10 @@ pub struct KinematicsConfig {
     /// (default 0; positive = advanced, before stroke reversal).
     pub rotation_phase: f64,
     /// `table`: a CSV file `tau_over_period,stroke_deg,feathering_deg` (one header line),
-    /// read by the command-line tool relative to the scenario file's folder into `table`.
+    /// read relative to the scenario file's folder into `table` by
+    /// [`crate::input::read_beat_table`] (the command-line tool and the Python package, for
+    /// a scenario given as a file). A configuration that has `table` already (a run's
+    /// `scenario.toml` holds both, the path as read) keeps its rows.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub table_file: Option<String>,
     /// `table`: rows [τ/T, stroke (deg), feathering (deg)], τ/T from 0 to a closing row at 1.

@@ -14,6 +14,7 @@ pub mod envelope;
 pub mod flight;
 pub mod gains;
 pub mod hover;
+pub mod input;
 pub mod margin;
 pub mod output;
 pub mod presets;
