@@ -27,7 +27,7 @@ pub(crate) fn load_config(path: Option<&PathBuf>) -> Result<Config, CliError> {
             let text = read_text(p, Kind::CONFIG)?;
             let mut config: Config = vinsect_scenario::validate::from_toml(&text)
                 .map_err(|e| CliError::config_in(p, e))?;
-            read_beat_table(&mut config, p)?;
+            resolve_files(&mut config, p)?;
             config.validate().map_err(|e| CliError::config_in(p, e))?;
             Ok(config)
         }
@@ -35,11 +35,12 @@ pub(crate) fn load_config(path: Option<&PathBuf>) -> Result<Config, CliError> {
     }
 }
 
-/// Reads `wing.kinematics.table_file` (relative to the scenario file's folder) into
-/// `wing.kinematics.table`, for `kind = "table"`; errors name the file and line.
-fn read_beat_table(config: &mut Config, scenario: &std::path::Path) -> Result<(), CliError> {
+/// Resolves the files the scenario file names, relative to its folder
+/// (`vinsect_scenario::input::resolve_files`: the beat table read, the envelope's path
+/// made absolute); errors name the file and line.
+fn resolve_files(config: &mut Config, scenario: &std::path::Path) -> Result<(), CliError> {
     let folder = scenario.parent().unwrap_or(std::path::Path::new(""));
-    vinsect_scenario::input::read_beat_table(config, folder).map_err(|e| match e {
+    vinsect_scenario::input::resolve_files(config, folder).map_err(|e| match e {
         TableFileError::Read { path, source } => {
             read_error(&path, source).naming("read the `wing.kinematics.table_file`")
         }

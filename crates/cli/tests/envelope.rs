@@ -175,6 +175,23 @@ fn scheduling_over_an_envelope_file() {
         dir.path(),
     );
     assert!(o.status.success(), "{}", stderr(&o));
+    // The run's scenario.toml names the envelope by its absolute path, so it flies the
+    // same flight again from a folder two levels down (it was joined to the run's folder).
+    let written = std::fs::read_to_string(dir.path().join("out/scenario.toml")).unwrap();
+    let named = std::fs::canonicalize(env.join("envelope.csv")).unwrap();
+    assert!(
+        written.contains(&format!("envelope_file = \"{}\"", named.display())),
+        "{written}"
+    );
+    let deep = dir.path().join("a/b");
+    std::fs::create_dir_all(&deep).unwrap();
+    std::fs::copy(dir.path().join("out/scenario.toml"), deep.join("s.toml")).unwrap();
+    let o = vinsect(&["run", "a/b/s.toml", "--out", "again"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(dir.path().join("out/trajectory.csv")).unwrap(),
+        std::fs::read(dir.path().join("again/trajectory.csv")).unwrap()
+    );
     // The same envelope for a heavier insect is refused.
     let heavy = dir.path().join("heavy.toml");
     std::fs::write(&heavy, "[insect]\nmass_kg = 2.2e-6\n").unwrap();

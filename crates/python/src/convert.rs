@@ -94,7 +94,7 @@ pub fn config_from_file(path: &Path) -> Result<Config, Failure> {
     let in_file = |e: ConfigError| Failure::from(e).in_file(&path.display().to_string());
     let mut config: Config = from_toml(&text).map_err(in_file)?;
     let folder = path.parent().unwrap_or(Path::new(""));
-    input::read_beat_table(&mut config, folder).map_err(|e| match e {
+    input::resolve_files(&mut config, folder).map_err(|e| match e {
         TableFileError::Read {
             path: table,
             source,

@@ -191,7 +191,7 @@ pub struct KinematicsConfig {
     pub rotation_phase: f64,
     /// `table`: a CSV file `tau_over_period,stroke_deg,feathering_deg` (one header line),
     /// read relative to the scenario file's folder into `table` by
-    /// [`crate::input::read_beat_table`] (the command-line tool and the Python package, for
+    /// [`crate::input::resolve_files`] (the command-line tool and the Python package, for
     /// a scenario given as a file). A configuration that has `table` already (a run's
     /// `scenario.toml` holds both, the path as read) keeps its rows.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -675,7 +675,9 @@ pub struct ControlConfig {
     pub schedule_vy: GridAxis,
     /// `gain = "scheduled"`: an `envelope.csv` written by `vinsect envelope` to schedule
     /// with instead (its `scenario.toml` beside it must have the same physics and limits);
-    /// a relative path is taken from the scenario file's folder.
+    /// a relative path is taken from the scenario file's folder (made absolute when the
+    /// file is loaded, [`crate::input::resolve_files`]), or from the working folder for a
+    /// configuration that is not a file (Python's TOML text or dict).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub envelope_file: Option<String>,
     /// Integral action on the position errors (LQI, docs/model.md §9.4; default false).

@@ -144,6 +144,26 @@ pub enum TableFileError {
     Invalid(#[from] ConfigError),
 }
 
+/// Resolves the files a scenario file names, relative to `folder` (the scenario file's),
+/// so that the configuration no longer depends on where it was read from:
+///
+/// - `wing.kinematics.table_file` is read into `wing.kinematics.table` when `kind =
+///   "table"` ([`read_beat_table`]);
+/// - a relative `control.envelope_file` becomes the absolute path of the file (symbolic
+///   links and `..` resolved when it exists), which the flight reads. A run's
+///   `scenario.toml` then names the envelope it flew with, and flies again from its own
+///   folder or any other.
+pub fn resolve_files(config: &mut Config, folder: &Path) -> Result<(), TableFileError> {
+    if let Some(file) = &config.control.envelope_file {
+        let path = folder.join(file);
+        let path = std::fs::canonicalize(&path)
+            .or_else(|_| std::path::absolute(&path))
+            .unwrap_or(path);
+        config.control.envelope_file = Some(path.display().to_string());
+    }
+    read_beat_table(config, folder)
+}
+
 /// Reads `wing.kinematics.table_file`, relative to `folder` (the scenario file's), into
 /// `wing.kinematics.table` when `kind = "table"` (docs/model.md §9.5); the file's path is
 /// kept in `table_file` as read, so that messages and the written `scenario.toml` name
