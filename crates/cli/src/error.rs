@@ -193,7 +193,7 @@ fn care_input_error(e: &LqrError) -> bool {
     matches!(
         e,
         LqrError::NotSquare { .. }
-            | LqrError::DimensionMismatch(_)
+            | LqrError::DimensionMismatch { .. }
             | LqrError::NonFinite { .. }
             | LqrError::NotSymmetric { .. }
             | LqrError::RNotPositiveDefinite { .. }
@@ -226,7 +226,10 @@ mod tests {
         assert_eq!(source.downcast_ref::<ConfigError>(), Some(&config));
         assert!(e.to_string().starts_with("x.toml: ") && e.to_string().contains("insect.mass_kg"));
 
-        let lqr = LqrError::DimensionMismatch("A and B have different row counts: 3 vs 2".into());
+        let lqr = LqrError::DimensionMismatch {
+            matrix: "B",
+            detail: "A and B have different row counts: 3 vs 2".into(),
+        };
         let e = CliError::from(ScenarioError::Lqr(lqr.clone()));
         assert_eq!(e.exit_code(), 3);
         let mut chain = Vec::new();

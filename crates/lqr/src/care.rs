@@ -340,12 +340,15 @@ pub fn check_care_solution(
     opts.validate()?;
     let prob = Problem::new(a, b, q, r, opts)?;
     if p.nrows() != prob.n || p.ncols() != prob.n {
-        return Err(LqrError::DimensionMismatch(format!(
-            "P is {}×{} but A is {n}×{n}",
-            p.nrows(),
-            p.ncols(),
-            n = prob.n
-        )));
+        return Err(LqrError::DimensionMismatch {
+            matrix: "P",
+            detail: format!(
+                "P is {}×{} but A is {n}×{n}",
+                p.nrows(),
+                p.ncols(),
+                n = prob.n
+            ),
+        });
     }
     check_finite("P", p)?;
     check_symmetric("P", p, opts.symmetry_tolerance)?;
@@ -443,28 +446,29 @@ impl Problem {
             }
         }
         if n == 0 {
-            return Err(LqrError::DimensionMismatch(
-                "A is 0×0: the system needs at least one state".into(),
-            ));
+            return Err(LqrError::DimensionMismatch {
+                matrix: "A",
+                detail: "A is 0×0: the system needs at least one state".into(),
+            });
         }
         if b.nrows() != n {
-            return Err(LqrError::DimensionMismatch(format!(
-                "A and B have different row counts: {n} vs {}",
-                b.nrows()
-            )));
+            return Err(LqrError::DimensionMismatch {
+                matrix: "B",
+                detail: format!("A and B have different row counts: {n} vs {}", b.nrows()),
+            });
         }
         if q.nrows() != n {
-            return Err(LqrError::DimensionMismatch(format!(
-                "Q is {0}×{0} but A is {n}×{n}",
-                q.nrows()
-            )));
+            return Err(LqrError::DimensionMismatch {
+                matrix: "Q",
+                detail: format!("Q is {0}×{0} but A is {n}×{n}", q.nrows()),
+            });
         }
         let m = b.ncols();
         if r.nrows() != m {
-            return Err(LqrError::DimensionMismatch(format!(
-                "R is {0}×{0} but B has {m} columns",
-                r.nrows()
-            )));
+            return Err(LqrError::DimensionMismatch {
+                matrix: "R",
+                detail: format!("R is {0}×{0} but B has {m} columns", r.nrows()),
+            });
         }
         for (name, mat) in [("A", a), ("B", b), ("Q", q), ("R", r)] {
             check_finite(name, mat)?;

@@ -58,8 +58,14 @@ pub enum LqrError {
     /// Two inputs have incompatible sizes (or a size is zero where it may not be).
     ///
     /// The message is complete, e.g. "A and B have different row counts: 3 vs 2".
-    #[error("{0}")]
-    DimensionMismatch(String),
+    #[error("{detail}")]
+    DimensionMismatch {
+        /// Name of the input whose size is wrong given the others (`"A"`, `"B"`, `"Q"`,
+        /// `"R"`, `"P"`, `"x0"`, `"u0"`; A sets n, B sets m).
+        matrix: &'static str,
+        /// What is wrong.
+        detail: String,
+    },
 
     /// An input matrix has a NaN or infinite entry.
     #[error("{matrix} has a non-finite entry {value} at ({row}, {col})")]

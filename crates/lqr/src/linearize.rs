@@ -166,16 +166,16 @@ pub fn linearize(
     let n = sys.state_dim();
     let m = sys.input_dim();
     if x0.len() != n {
-        return Err(LqrError::DimensionMismatch(format!(
-            "x0 has length {} but the system has {n} states",
-            x0.len()
-        )));
+        return Err(LqrError::DimensionMismatch {
+            matrix: "x0",
+            detail: format!("x0 has length {} but the system has {n} states", x0.len()),
+        });
     }
     if u0.len() != m {
-        return Err(LqrError::DimensionMismatch(format!(
-            "u0 has length {} but the system has {m} inputs",
-            u0.len()
-        )));
+        return Err(LqrError::DimensionMismatch {
+            matrix: "u0",
+            detail: format!("u0 has length {} but the system has {m} inputs", u0.len()),
+        });
     }
     for (name, v) in [("x0", x0), ("u0", u0)] {
         if let Some((i, &value)) = v.iter().enumerate().find(|(_, z)| !z.is_finite()) {

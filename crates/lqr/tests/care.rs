@@ -668,7 +668,10 @@ mod errors {
             &Mat::zeros(0, 0),
             &eye(1),
         );
-        assert!(matches!(e, LqrError::DimensionMismatch(_)), "{e}");
+        assert!(
+            matches!(e, LqrError::DimensionMismatch { matrix: "A", .. }),
+            "{e}"
+        );
         let e = check_care_solution(
             a.as_ref(),
             b.as_ref(),

@@ -54,6 +54,48 @@ impl Source {
     }
 }
 
+/// The integer argument `name` within [lo, hi]: a Python int or an object with
+/// `__index__` (numpy's integers), not a bool (which Python counts as an int). Raises a
+/// `TypeError` naming the argument for another type, and a `ConfigError` naming it, its
+/// value and `accepted` for a value outside the range, however large (PyO3's own
+/// conversion raised an `OverflowError` that named neither).
+pub fn int_in(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    (lo, hi): (i64, i64),
+    accepted: &str,
+) -> Result<i64, Failure> {
+    let not_an_int = || -> Failure {
+        PyTypeError::new_err(format!("`{name}` must be an int, not {}", type_name(obj))).into()
+    };
+    if obj.is_instance_of::<PyBool>() {
+        return Err(not_an_int());
+    }
+    let index = obj.call_method0("__index__").map_err(|_| not_an_int())?;
+    match index.extract::<i64>() {
+        Ok(v) if (lo..=hi).contains(&v) => Ok(v),
+        _ => Err(ConfigError::Invalid {
+            key: name.into(),
+            value: vinsect_scenario::validate::shorten(&index.to_string()),
+            accepted: accepted.into(),
+        }
+        .into()),
+    }
+}
+
+/// The `jobs` argument of a sweep or an envelope: `None` for all the cores, else 1 to
+/// `MAX_JOBS` as the CLI's `--jobs` ([`int_in`]).
+pub fn jobs_arg(jobs: Option<&Bound<'_, PyAny>>) -> Result<usize, Failure> {
+    use vinsect_scenario::validate::{MAX_JOBS, jobs_accepted};
+    match jobs {
+        None => Ok(std::thread::available_parallelism().map_or(1, usize::from)),
+        Some(obj) => {
+            let n = int_in(obj, "jobs", (1, MAX_JOBS as i64), &jobs_accepted())?;
+            Ok(usize::try_from(n).expect("1 to MAX_JOBS"))
+        }
+    }
+}
+
 /// The name of the type of `obj`.
 pub fn type_name(obj: &Bound<'_, PyAny>) -> String {
     obj.get_type()

@@ -13,10 +13,10 @@ use rayon::prelude::*;
 use vinsect_scenario::config::GridAxis;
 use vinsect_scenario::envelope::{self, CSV_HEADER, Envelope, Grid};
 use vinsect_scenario::output::scenario_toml;
-use vinsect_scenario::validate::{MAX_TRIM_SPEED_M_S, check_grid, check_grid_axis, check_jobs};
+use vinsect_scenario::validate::{MAX_TRIM_SPEED_M_S, check_grid, check_grid_axis};
 use vinsect_scenario::{ConfigError, flight};
 
-use crate::convert::{load_config, type_name};
+use crate::convert::{jobs_arg, load_config, type_name};
 use crate::error::Failure;
 use crate::tables::CsvTable;
 use crate::{eigenvalues, matrix};
@@ -116,11 +116,16 @@ fn axis(name: &str, obj: &Bound<'_, PyAny>) -> Result<GridAxis, Failure> {
     } else if let Ok((from, to, steps)) = obj.extract::<(f64, f64, usize)>() {
         GridAxis { from, to, steps }
     } else {
-        return Err(ConfigError::invalid(
-            name,
-            type_name(obj),
-            "a string \"FROM:TO:N\" or a tuple (from, to, n) of m/s, m/s and a count",
-        )
+        let value = obj
+            .repr()
+            .map_or_else(|_| type_name(obj), |r| r.to_string());
+        return Err(ConfigError::Invalid {
+            key: name.into(),
+            value: vinsect_scenario::validate::shorten(&value),
+            accepted: "a string \"FROM:TO:N\" or a tuple (from, to, n) of m/s, m/s and a \
+                       count ≥ 1"
+                .into(),
+        }
         .into());
     };
     check_grid_axis(name, &a)?;
@@ -229,7 +234,7 @@ pub fn envelope_grid<'py>(
     config: Option<&Bound<'py, PyAny>>,
     vx: Option<&Bound<'py, PyAny>>,
     vy: Option<&Bound<'py, PyAny>>,
-    jobs: Option<usize>,
+    jobs: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<EnvelopeResult> {
     let default = |text: &str| GridAxis::parse(text).expect("a valid default axis");
     let grid = Grid {
@@ -237,10 +242,7 @@ pub fn envelope_grid<'py>(
         vy: vy.map_or_else(|| Ok(default("-1:1.5:21")), |o| axis("vy", o))?,
     };
     check_grid("vx", &grid.vx, "vy", &grid.vy).map_err(Failure::from)?;
-    let jobs = match jobs {
-        Some(n) => check_jobs("jobs", n).map_err(Failure::from)?,
-        None => std::thread::available_parallelism().map_or(1, usize::from),
-    };
+    let jobs = jobs_arg(jobs)?;
     let config = load_config(config)?;
     let env = py.detach(move || {
         let plant = flight::design_plant(&config)?;

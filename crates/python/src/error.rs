@@ -119,6 +119,7 @@ impl From<LqrError> for Failure {
     fn from(e: LqrError) -> Self {
         let key = match &e {
             LqrError::NotSquare { matrix, .. }
+            | LqrError::DimensionMismatch { matrix, .. }
             | LqrError::NonFinite { matrix, .. }
             | LqrError::NotSymmetric { matrix, .. } => Some(matrix.to_lowercase()),
             LqrError::RNotPositiveDefinite { .. } => Some("r".into()),
@@ -128,7 +129,7 @@ impl From<LqrError> for Failure {
         let input = matches!(
             e,
             LqrError::NotSquare { .. }
-                | LqrError::DimensionMismatch(_)
+                | LqrError::DimensionMismatch { .. }
                 | LqrError::NonFinite { .. }
                 | LqrError::NotSymmetric { .. }
                 | LqrError::RNotPositiveDefinite { .. }

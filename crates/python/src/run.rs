@@ -279,6 +279,12 @@ impl Run {
 /// no temporary file stays.
 pub fn write_atomically(dir: &Path, files: &[(&str, String)]) -> Result<(), String> {
     static CALLS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    if dir.as_os_str().is_empty() {
+        // An empty name would write into the working folder unasked.
+        return Err(
+            "the folder name is empty: give a folder (\".\" for the working folder)".into(),
+        );
+    }
     std::fs::create_dir_all(dir)
         .map_err(|e| format!("cannot create the output folder {}: {e}", dir.display()))?;
     for (name, _) in files {

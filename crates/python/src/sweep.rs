@@ -17,9 +17,8 @@ use vinsect_scenario::input::Kind;
 use vinsect_scenario::sweep::{
     self, Base, FlightOutcome, Row, RowMetrics, Sweep, SweepError, SweepSpec,
 };
-use vinsect_scenario::validate::check_jobs;
 
-use crate::convert::{Source, config_from_file, read_text, toml_to_py};
+use crate::convert::{Source, config_from_file, jobs_arg, read_text, toml_to_py};
 use crate::error::Failure;
 use crate::run::{Interrupt, load_preset, on_main_thread};
 use crate::tables::CsvTable;
@@ -319,12 +318,9 @@ fn table<'py>(
 pub fn sweep_grid(
     py: Python<'_>,
     spec: &Bound<'_, PyAny>,
-    jobs: Option<usize>,
+    jobs: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<SweepResult> {
-    let jobs = match jobs {
-        Some(n) => check_jobs("jobs", n).map_err(Failure::from)?,
-        None => std::thread::available_parallelism().map_or(1, usize::from),
-    };
+    let jobs = jobs_arg(jobs)?;
     let source = Source::from_py(spec, "spec")?;
     let main = on_main_thread(py)?;
     let sweep = Arc::new(py.detach(|| load(source))?);

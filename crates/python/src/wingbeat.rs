@@ -10,7 +10,7 @@ use vinsect_scenario::wingbeat::{
     BODY_ACCELERATION, LiftDrag, TraceSample, WINGBEAT_HEADER, trace,
 };
 
-use crate::convert::load_config;
+use crate::convert::{int_in, load_config};
 use crate::error::Failure;
 use crate::tables::column_dict;
 
@@ -69,7 +69,7 @@ pub fn wingbeat<'py>(
     vx: f64,
     vy: f64,
     config: Option<&Bound<'py, PyAny>>,
-    samples: Option<i64>,
+    samples: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     for (v, (name, lo, hi, unit)) in [theta_deg, phi_deg, vx, vy]
         .into_iter()
@@ -87,15 +87,10 @@ pub fn wingbeat<'py>(
     }
     let resample = match samples {
         None => None,
-        Some(n) if (1..=MAX_SAMPLES).contains(&n) => Some(n as usize),
-        Some(n) => {
-            return Err(Failure::config(
-                format!(
-                    "invalid value for `samples`: {n} (accepted: a whole number in [1, {MAX_SAMPLES}])"
-                ),
-                Some("samples".to_string()),
-            )
-            .into());
+        Some(obj) => {
+            let accepted = format!("a whole number in [1, {MAX_SAMPLES}]");
+            let n = int_in(obj, "samples", (1, MAX_SAMPLES), &accepted)?;
+            Some(usize::try_from(n).expect("1 to MAX_SAMPLES"))
         }
     };
     let config = load_config(config)?;

@@ -88,7 +88,9 @@ def test_a_diverging_flight_raises_with_its_partial_run():
     "a, b, q, r, key, message",
     [
         ([[1.0, 2.0]], [[1.0]], [[1.0]], [[1.0]], "a", "A is not square"),
-        (np.eye(2), [[1.0], [0.0]], np.eye(2), [[1.0, 2.0], [3.0, 4.0]], None, ""),
+        (np.eye(2), [[1.0], [0.0]], np.eye(2), [[1.0, 2.0], [3.0, 4.0]], "r", "R is 2×2 but B has 1 columns"),
+        (np.eye(2), [[1.0]], np.eye(2), [[1.0]], "b", "A and B have different row counts: 2 vs 1"),
+        (np.eye(2), [[1.0], [0.0]], np.eye(3), [[1.0]], "q", "Q is 3×3 but A is 2×2"),
         (np.eye(2), [[1.0], [0.0]], [[1.0, 0.0], [5.0, 1.0]], [[1.0]], "q", "Q is not symmetric"),
         (np.eye(2), [[1.0], [0.0]], np.eye(2), [[-1.0]], "r", "R is not symmetric positive definite"),
         (np.eye(2), [[1.0], [math.nan]], np.eye(2), [[1.0]], "b", "B has a non-finite entry NaN"),
@@ -100,8 +102,7 @@ def test_care_input_errors(a, b, q, r, key, message):
     with pytest.raises(ConfigError) as e:
         vinsect.care(a, b, q, r)
     assert message in str(e.value)
-    if key is not None:
-        assert e.value.key == key
+    assert e.value.key == key
 
 
 @pytest.mark.parametrize(
@@ -158,10 +159,18 @@ def test_the_native_forces_check_their_arguments_too():
         (lambda: vinsect.care("a", 1, 1, 1), TypeError, "`a`"),
         (lambda: vinsect.sweep(3), TypeError, "`spec`"),
         (lambda: vinsect.sweep("preset = 'paper-point-to-point'\n", jobs=0), ConfigError, "`jobs`"),
-        (lambda: vinsect.sweep("preset = 'paper-point-to-point'\n", jobs=-1), OverflowError, ""),
+        (lambda: vinsect.sweep("preset = 'paper-point-to-point'\n", jobs=-1), ConfigError, "invalid value for `jobs`: -1 (accepted: 1 to 256"),
+        (lambda: vinsect.sweep("preset = 'paper-point-to-point'\n", jobs=True), TypeError, "`jobs` must be an int, not bool"),
+        (lambda: vinsect.sweep("preset = 'paper-point-to-point'\n", jobs=2.0), TypeError, "`jobs` must be an int, not float"),
+        (lambda: vinsect.envelope(vx="0:1:3", vy="0:0:1", jobs=10**30), ConfigError, "invalid value for `jobs`: 1000000000000000000000000000000"),
+        (lambda: vinsect.wingbeat(0.0, 96.8, samples=True), TypeError, "`samples` must be an int, not bool"),
+        (lambda: vinsect.wingbeat(0.0, 96.8, samples=-(10**30)), ConfigError, "invalid value for `samples`: -1000000000000000000000000000000 (accepted: a whole number in [1, 1000000])"),
+        (lambda: vinsect.wingbeat(0.0, 96.8, samples=0), ConfigError, "`samples`: 0"),
         (lambda: vinsect.sweep("preset = 'paper-point-to-point'\n", jobs=100000), ConfigError, "1 to 256"),
         (lambda: vinsect.envelope(vx="0:1:3", vy="0:0:1", jobs=10**11), ConfigError, "invalid value for `jobs`: 100000000000"),
         (lambda: vinsect.envelope(vx=(-1.0, 1.0, 10001), vy=(-1.0, 1.0, 10001)), ConfigError, "`vx and vy`"),
+        (lambda: vinsect.envelope(vx=[0, 1, 3]), ConfigError, "invalid value for `vx`: [0, 1, 3] (accepted: a string"),
+        (lambda: vinsect.envelope(vy=(0.0, 1.0, -3)), ConfigError, "invalid value for `vy`: (0.0, 1.0, -3)"),
         (lambda: vinsect.sweep("preset = 'paper-point-to-point'\n"), ConfigError, "at least one [[param]]"),
         (lambda: vinsect.sweep({"preset": "nope", "param": [{"path": "insect.mass_kg", "values": [1e-6]}]}), ConfigError, "`preset`"),
         (lambda: vinsect.sweep({"preset": "paper-point-to-point", "param": [{"path": "insect.mas", "values": [1e-6]}]}), ConfigError, "unknown config path `insect.mas`"),
@@ -242,3 +251,20 @@ def test_a_configuration_that_never_ends_is_refused_by_its_size(tmp_path):
     big.write_bytes(b"#" * (65 << 20))
     with pytest.raises(ConfigError, match=r"65\.0 MiB is more than a configuration may hold"):
         vinsect.hover(config=big)
+
+
+def test_numpy_integers_are_ints():
+    """An integer argument accepts what has `__index__` (numpy's integers), as Python does."""
+    trace = vinsect.wingbeat(0.0, 96.84, samples=np.int64(8))
+    assert len(trace["resampled"]["tau_over_period"]) == 8
+    assert vinsect.envelope(vx="0:1:2", vy="0:0:1", jobs=np.int32(1)).csv == vinsect.envelope(
+        vx="0:1:2", vy="0:0:1", jobs=2
+    ).csv
+
+
+def test_an_empty_folder_name_is_refused(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    for result in (vinsect.run(duration=0.05), vinsect.envelope(vx="0:0:1", vy="0:0:1")):
+        with pytest.raises(OSError, match="the folder name is empty"):
+            result.save("")
+    assert list(tmp_path.iterdir()) == []

@@ -76,13 +76,15 @@ pub fn check_jobs(key: &str, jobs: usize) -> Result<usize, ConfigError> {
     if (1..=MAX_JOBS).contains(&jobs) {
         Ok(jobs)
     } else {
-        let cores = std::thread::available_parallelism().map_or(1, usize::from);
-        Err(ConfigError::invalid(
-            key,
-            jobs,
-            format!("1 to {MAX_JOBS}; this machine has {cores} cores"),
-        ))
+        Err(ConfigError::invalid(key, jobs, jobs_accepted()))
     }
+}
+
+/// What a number of worker threads may be, for messages: 1 to [`MAX_JOBS`], with this
+/// machine's cores.
+pub fn jobs_accepted() -> String {
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    format!("1 to {MAX_JOBS}; this machine has {cores} cores")
 }
 
 /// Checks one axis of a velocity grid (an envelope or a schedule): `steps` ≥ 1, `from` ≤
