@@ -3,6 +3,7 @@
 //! compute them (docs/model.md §9.1).
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::Vector2;
 use numpy::PyArray1;
@@ -18,6 +19,7 @@ use vinsect_scenario::{ConfigError, flight};
 
 use crate::convert::{jobs_arg, load_config, type_name};
 use crate::error::Failure;
+use crate::run::{on_main_thread, watched};
 use crate::tables::CsvTable;
 use crate::{eigenvalues, matrix};
 
@@ -244,7 +246,9 @@ pub fn envelope_grid<'py>(
     check_grid("vx", &grid.vx, "vy", &grid.vy).map_err(Failure::from)?;
     let jobs = jobs_arg(jobs)?;
     let config = load_config(config)?;
-    let env = py.detach(move || {
+    let main = on_main_thread(py)?;
+    let stop = AtomicBool::new(false);
+    let env = py.detach(|| {
         let plant = flight::design_plant(&config)?;
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(jobs)
@@ -255,12 +259,22 @@ pub fn envelope_grid<'py>(
                     "cannot start {jobs} worker threads: {e}"
                 )))
             })?;
-        let points = pool.install(|| {
-            grid.velocities()
-                .par_iter()
-                .map(|&v| envelope::point(&config, &plant, v))
-                .collect::<Result<Vec<_>, _>>()
-        })?;
+        // Ctrl-C stops the points not yet started; the trims in progress finish.
+        let points = watched(main, &stop, || {
+            pool.install(|| {
+                grid.velocities()
+                    .par_iter()
+                    .map(|&v| {
+                        if stop.load(Ordering::Relaxed) {
+                            return Ok(None);
+                        }
+                        envelope::point(&config, &plant, v).map(Some)
+                    })
+                    .collect::<Result<Option<Vec<_>>, _>>()
+            })
+        })
+        .map_err(Failure::Py)??
+        .expect("every point computed unless interrupted, which returned above");
         Ok::<_, Failure>(Envelope::from_points(&config, grid, points))
     })?;
     let csv = env.to_csv();

@@ -96,11 +96,17 @@ fn _forces<'py>(
     }
     let config = load_config(config)?;
     let [(_, theta), (_, phi), (_, vx), (_, vy)] = args;
+    let mut interrupt = run::Interrupt::new(run::on_main_thread(py)?);
     let (p, h) = py
-        .detach(move || {
+        .detach(|| {
             let aero = build::aero_model(&config)?;
             let (mut p, mut h) = (Vec::with_capacity(n), Vec::with_capacity(n));
             for i in 0..n {
+                // Ctrl-C is looked for every 16 points (0.14 ms of the paper's forces;
+                // `check` reads the clock, and the signals every 50 ms).
+                if i % 16 == 0 && interrupt.check() {
+                    break;
+                }
                 let f = aero.wing_force(
                     Vector2::new(vx[i], vy[i]),
                     theta[i].to_radians(),
@@ -112,6 +118,9 @@ fn _forces<'py>(
             Ok::<_, vinsect_scenario::ScenarioError>((p, h))
         })
         .map_err(Failure::from)?;
+    if let Some(e) = interrupt.raised {
+        return Err(e);
+    }
     Ok((PyArray1::from_vec(py, p), PyArray1::from_vec(py, h)))
 }
 

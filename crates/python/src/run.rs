@@ -3,6 +3,7 @@
 
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use numpy::PyArray1;
@@ -42,6 +43,35 @@ pub fn on_main_thread(py: Python<'_>) -> PyResult<bool> {
     let current = threading.call_method0("current_thread")?;
     let main = threading.call_method0("main_thread")?;
     Ok(current.is(&main))
+}
+
+/// Runs `work` on a thread of its own while the calling thread (Python's main thread when
+/// `main`) looks for Ctrl-C every [`SIGNAL_INTERVAL`]. On Ctrl-C, `stop` is set (`work`
+/// looks at it between pieces of work and returns early) and the signal handler's
+/// exception (KeyboardInterrupt) is returned once `work` has returned. Call it without
+/// the GIL.
+pub fn watched<T: Send>(
+    main: bool,
+    stop: &AtomicBool,
+    work: impl FnOnce() -> T + Send,
+) -> Result<T, PyErr> {
+    let mut interrupt = Interrupt::new(main);
+    std::thread::scope(|scope| {
+        let worker = scope.spawn(work);
+        while !worker.is_finished() {
+            std::thread::park_timeout(Duration::from_millis(20));
+            if interrupt.check() {
+                stop.store(true, Ordering::SeqCst);
+            }
+        }
+        let out = worker
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        match interrupt.raised {
+            Some(e) => Err(e),
+            None => Ok(out),
+        }
+    })
 }
 
 /// Looks for Ctrl-C every [`SIGNAL_INTERVAL`] on the main thread, holding the GIL only

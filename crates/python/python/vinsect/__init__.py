@@ -104,7 +104,8 @@ def forces(
     ``phi_deg`` the stroke amplitude φ (degrees), ``vx``, ``vy`` the body velocity (m/s).
     Each is a number or an array of numbers; arrays broadcast against each other (NumPy
     rules) and the results are float64 arrays of the broadcast shape, evaluated in one
-    call with the GIL released. With numbers only, the results are floats.
+    call with the GIL released (Ctrl-C raises KeyboardInterrupt). With numbers only, the
+    results are floats.
 
     ``config`` (a path, TOML text or a dict; None: the defaults) gives the insect, wing,
     air and ``aero`` sections, including the kernel (``aero.kernel``).

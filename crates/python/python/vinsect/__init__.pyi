@@ -183,8 +183,8 @@ def forces(
     """Cycle-averaged force of one wing ``(p_n, h_n)`` (N; +x forward, +y up) at stroke
     angle ``theta_deg`` and amplitude ``phi_deg`` (degrees) and body velocity ``vx``,
     ``vy`` (m/s), as ``vinsect forces``. Arrays broadcast; results are float64 arrays of
-    the broadcast shape (floats for numbers), in one call with the GIL released. Raises
-    ConfigError for a value outside θ in [−180, 180]°, φ in [0, 360]°, v within ±1000 m/s
+    the broadcast shape (floats for numbers), in one call with the GIL released; Ctrl-C
+    raises KeyboardInterrupt. Raises ConfigError for a value outside θ in [−180, 180]°, φ in [0, 360]°, v within ±1000 m/s
     (naming the argument and the index), or a bad configuration."""
 
 class HoverDesign(TypedDict):
@@ -370,7 +370,8 @@ def envelope(
     """Trims and linearises on the grid ``vx`` × ``vy`` of air-relative velocities
     ("FROM:TO:N" in m/s as the CLI's flags, or (from, to, n); defaults "0:2:41" and
     "-1:1.5:21") in parallel on ``jobs`` threads, as ``vinsect envelope``. Releases the
-    GIL. Raises ConfigError for a bad axis, ``jobs`` or configuration."""
+    GIL; Ctrl-C raises KeyboardInterrupt once the trims in progress end. Raises
+    ConfigError for a bad axis, ``jobs`` or configuration."""
 
 class CareSolution(TypedDict):
     """The stabilising solution of a CARE, as ``vinsect care --json``."""
