@@ -65,3 +65,41 @@ fn hover_model_signs_and_structure() {
     assert!(d.care.residual < 1e-12);
     assert!(d.care.closed_loop_eigenvalues.iter().all(|e| e[0] < 0.0));
 }
+
+/// Bryson's rule (`control.bryson_max`, docs/model.md): Q = diag(1/x_max²) on the state in
+/// m and m/s, R = diag(1/u_max²) on the inputs in radians, the limits given in degrees.
+#[test]
+fn brysons_rule_weights_each_by_its_inverse_square_in_si() {
+    let mut config = preset("paper-point-to-point");
+    let max = [0.02, 0.1, 0.03, 0.2, 10.0, 30.0];
+    config.control.bryson_max = Some(max);
+    let (q, r) = hover::weights(&config);
+    for i in 0..4 {
+        for j in 0..4 {
+            let expected = if i == j { 1.0 / (max[i] * max[i]) } else { 0.0 };
+            assert!(
+                (q[(i, j)] - expected).abs() <= 1e-15 * expected.abs(),
+                "Q[{i},{j}]"
+            );
+        }
+    }
+    for (i, deg) in [(0, 10.0f64), (1, 30.0f64)] {
+        let rad = deg * std::f64::consts::PI / 180.0;
+        let expected = 1.0 / (rad * rad);
+        assert!(
+            (r[(i, i)] - expected).abs() <= 1e-14 * expected,
+            "R[{i},{i}] = {}",
+            r[(i, i)]
+        );
+    }
+    assert_eq!((r[(0, 1)], r[(1, 0)]), (0.0, 0.0));
+    // A tighter limit on θ costs θ more: the gains of θ (K's first row) shrink.
+    let k_of = |theta_max: f64| {
+        let mut c = config.clone();
+        c.control.bryson_max = Some([0.02, 0.1, 0.03, 0.2, theta_max, 30.0]);
+        let insect = build::insect(&c).unwrap();
+        let k = hover::design(&c, &insect).unwrap().care.k;
+        (0..4).map(|j| k[(0, j)] * k[(0, j)]).sum::<f64>().sqrt()
+    };
+    assert!(k_of(5.0) < k_of(20.0));
+}

@@ -600,3 +600,86 @@ fn every_variant_flies_resolved() {
         assert_eq!(run.flight.records.len(), 60, "{name}");
     }
 }
+
+/// Collects a resolved flight's records and substeps.
+#[derive(Default)]
+struct Everything {
+    records: Vec<Record>,
+    substeps: Vec<Substep>,
+}
+
+impl Observer for Everything {
+    fn step(&mut self, r: &Record) -> ControlFlow<()> {
+        self.records.push(*r);
+        ControlFlow::Continue(())
+    }
+    fn substep(&mut self, s: &Substep) -> ControlFlow<()> {
+        self.substeps.push(*s);
+        ControlFlow::Continue(())
+    }
+}
+
+/// In a gust that changes within a beat, each RK4 stage of a resolved flight sees the
+/// wind at its own time (the next substep's state is one RK4 step written out here, the
+/// plant's instantaneous force at v − w(t_stage)), and each beat's record carries the
+/// mean of its N_τ substeps' forces.
+#[test]
+fn resolved_stages_see_the_wind_at_their_own_time() {
+    let period = 1.0 / 202.0;
+    let config = vinsect_scenario::parse(&format!(
+        "[sim]\nmode = \"resolved\"\nduration_s = {}\n\
+         [[wind.gusts]]\namplitude_m_s = 0.8\nstart_s = {}\nduration_s = {}\ndirection = [1.0, 0.4]\n",
+        8.0 * period,
+        2.5 * period,
+        1.5 * period
+    ))
+    .unwrap();
+    let mut sim = Simulation::new(&config).unwrap();
+    let mut seen = Everything::default();
+    let run = sim.run_observed(&mut seen, false);
+    assert!(run.flight.error.is_none());
+    let n = 64;
+    assert_eq!(seen.substeps.len(), n * seen.records.len());
+    let insect = vinsect_scenario::build::insect(&config).unwrap();
+    let wind = vinsect_scenario::wind::Wind::from_config(&config).unwrap();
+    let h = period / n as f64;
+    let mut checked = 0;
+    for (k, record) in seen.records.iter().enumerate() {
+        let beat = vinsect_bem::Beat::new(record.input.theta, record.input.phi);
+        let t_k = k as f64 * period;
+        let accel = |t: f64, s: &[f64; 4]| -> [f64; 4] {
+            let v = Vector2::new(s[2], s[3]) - wind.at(t);
+            let f =
+                vinsect_dynamics::InstantPlant::instant_forces(&insect, v, &beat, t - t_k).unwrap();
+            [s[2], s[3], f.acceleration.x, f.acceleration.y]
+        };
+        let subs = &seen.substeps[k * n..(k + 1) * n];
+        for j in 0..n - 1 {
+            let (t, s) = (subs[j].t, subs[j].state);
+            let s0 = [s[0], s[1], s[2], s[3]];
+            let add = |a: &[f64; 4], b: &[f64; 4], c: f64| std::array::from_fn(|i| a[i] + c * b[i]);
+            let k1 = accel(t, &s0);
+            let k2 = accel(t + h / 2.0, &add(&s0, &k1, h / 2.0));
+            let k3 = accel(t + h / 2.0, &add(&s0, &k2, h / 2.0));
+            let k4 = accel(t + h, &add(&s0, &k3, h));
+            let next = subs[j + 1].state;
+            for i in 0..4 {
+                let expected = s0[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+                let scale = expected.abs().max(if i < 2 { 1e-6 } else { 1e-3 });
+                assert!(
+                    (next[i] - expected).abs() <= 1e-10 * scale,
+                    "beat {k} step {j} component {i}: {} vs {expected}",
+                    next[i]
+                );
+            }
+            checked += 1;
+        }
+        let mean = subs.iter().map(|s| s.force).sum::<Vector2<f64>>() / n as f64;
+        assert!(
+            (record.force - mean).norm() <= 1e-14 * mean.norm(),
+            "beat {k}: record {:?} vs substep mean {mean:?}",
+            record.force
+        );
+    }
+    assert!(checked > 400);
+}

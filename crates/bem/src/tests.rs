@@ -222,6 +222,58 @@ fn one_strip_one_instant_by_hand() {
         + m.added_mass_matrix(theta) * Vector2::new(xdd, ydd);
     assert_relative_eq!(mean.x, split.x, max_relative = 1e-12);
     assert_relative_eq!(mean.y, split.y, max_relative = 1e-12);
+    // The aerodynamic power is minus the mean over the instants of the force on the strip
+    // (dynamic pressure and added mass) times the strip's velocity relative to the body,
+    // w = V_t e_s + V_r n̂_c with n̂_c = cos α' e_s + sin α' e_n (world e_s = (cos θ,
+    // −sin θ), e_n = (−sin θ, −cos θ)).
+    let (e_s, e_n) = (
+        Vector2::new(theta.cos(), -theta.sin()),
+        Vector2::new(-theta.sin(), -theta.cos()),
+    );
+    let by_hand = -hist
+        .iter()
+        .map(|h| {
+            let x = omega * h.tau;
+            let alpha_p = a0 * x.cos();
+            let v_t = r * phi * omega * x.cos();
+            let v_r = -(0.75 - 0.25) * c * (-a0 * omega * x.sin());
+            let w = e_s * (v_t + v_r * alpha_p.cos()) + e_n * (v_r * alpha_p.sin());
+            (h.lift + h.drag + h.added_mass).dot(&w)
+        })
+        .sum::<f64>()
+        / hist.len() as f64;
+    let power = m.power(Vector2::new(xd, yd), theta, phi, Vector2::new(xdd, ydd));
+    assert_relative_eq!(power, by_hand, max_relative = 1e-12);
+}
+
+/// The translational dynamic-pressure scale, mean over the cycle of Σ c r² Δr (r φ̇_w / r)²:
+/// for the sinusoid the midpoint mean of cos² is exactly ½ (N_τ a multiple of 4), so it is
+/// (φω)²/2 · Σ c_i r_i² Δr_i; and it grows as the fourth power of the wing's size.
+#[test]
+fn translational_scale_is_the_mean_of_c_r2_u2() {
+    let m = model();
+    let phi = 1.3;
+    let omega = 2.0 * PI * 202.0;
+    let sum: f64 = m
+        .strips()
+        .iter()
+        .map(|s| s.chord * s.r * s.r * s.width)
+        .sum();
+    let expected = (phi * omega).powi(2) / 2.0 * sum;
+    assert_relative_eq!(
+        m.mean_translational_scale(phi),
+        expected,
+        max_relative = 1e-13
+    );
+    for k in [0.5, 2.0] {
+        let big = Elliptic::new(2.5e-3 * k, 0.8e-3 * k).unwrap();
+        let scaled = BladeElement::new(&kin(), &big, AeroParams::default(), 64).unwrap();
+        assert_relative_eq!(
+            scaled.mean_translational_scale(phi),
+            k.powi(4) * m.mean_translational_scale(phi),
+            max_relative = 1e-12
+        );
+    }
 }
 
 /// Signs at (near) the hover trim, φ ≈ 97° (docs/model.md §8): more amplitude lifts more,

@@ -58,6 +58,31 @@ fn check(
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
 
+    /// Kinematics that are not symmetric in time (advanced or delayed rotation): with
+    /// the sinusoid, the midpoint samples pair τ with −τ, under which α̇' changes sign and
+    /// φ̇, α' do not, so the cycle average cannot see the sign of the pitching velocity
+    /// V_r (a wrong sign in either kernel moved it by 1e-15). Here V_r matters to the
+    /// average (checked), so the agreement covers its sign.
+    #[test]
+    fn fast_agrees_with_scalar_for_asymmetric_rotation(
+        phase in prop_oneof![-0.2f64..-0.03, 0.03f64..0.2],
+        duration in 0.1f64..0.3,
+        theta_deg in -60.0f64..60.0, phi_deg in 30.0f64..170.0, vx in -2.0f64..2.0, vy in -2.0f64..2.0,
+    ) {
+        let kin = vinsect_kinematics::RotationTiming::new(202.0, 55f64.to_radians(), duration, phase).unwrap();
+        let build = |rotational_velocity: bool| {
+            let params = AeroParams { rotational_velocity, ..AeroParams::default() };
+            BladeElement::new(&kin, &elliptic(), params, 64).unwrap()
+        };
+        let scalar = build(true);
+        let fast = FastBladeElement::from_scalar(scalar.clone());
+        let (v, theta, phi) = (Vector2::new(vx, vy), theta_deg.to_radians(), phi_deg.to_radians());
+        check(&scalar, &fast, v, theta, phi)?;
+        let without = build(false).wing_force(v, theta, phi);
+        let with = scalar.wing_force(v, theta, phi);
+        prop_assert!(relative_difference(without, with) > 1e-6, "V_r does not matter here: {with:?} vs {without:?}");
+    }
+
     /// The default resolution over the whole flight envelope.
     #[test]
     fn fast_agrees_with_scalar(theta_deg in -90.0f64..90.0, phi_deg in 0.0f64..180.0, vx in -3.0f64..3.0, vy in -3.0f64..3.0) {
