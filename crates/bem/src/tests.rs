@@ -590,6 +590,47 @@ mod variants {
         assert_relative_eq!(quarter, expected, max_relative = 1e-5);
     }
 
+    /// The same with the body moving (constant velocity, tilted stroke plane): the
+    /// momentum Σ m v_n n̂_c includes the body's normal velocity v·n̂_c, which turns with
+    /// the wing, so over a quarter beat ∫F dt = −ΔP in both components.
+    #[test]
+    fn momentum_added_mass_counts_the_body_velocity() {
+        let k = kin();
+        let fine = BladeElement::new(&k, &wing(), momentum(), 4096).unwrap();
+        let (phi, theta) = (1.3, 0.3);
+        let v = Vector2::new(0.4, -0.3);
+        let h = fine.cycle_history(v, theta, phi, Vector2::zeros());
+        let t = k.period();
+        let quarter: Vector2<f64> =
+            h[..1024].iter().map(|f| f.added_mass).sum::<Vector2<f64>>() * t / 4096.0;
+        let frame = StrokeFrame::new(theta);
+        let (v_s, v_n) = frame.to_stroke(v);
+        let wing_momentum = |tau: f64| {
+            let s = k.sample(tau);
+            let (ca, sa) = (s.feather.cos(), s.feather.sin());
+            let (m0, m1, l1) = (
+                fine.added_mass_total,
+                fine.added_mass_moment,
+                fine.added_mass_lever,
+            );
+            let total =
+                phi * s.stroke_rate * ca * m1 - l1 * s.feather_rate + (v_s * ca + v_n * sa) * m0;
+            frame.to_world(total * ca, total * sa)
+        };
+        let expected = -(wing_momentum(t / 4.0) - wing_momentum(0.0));
+        // The body's share alone is comparable: a wrong sign of it would show.
+        let still = fine.cycle_history(Vector2::zeros(), theta, phi, Vector2::zeros());
+        let still_quarter: Vector2<f64> = still[..1024]
+            .iter()
+            .map(|f| f.added_mass)
+            .sum::<Vector2<f64>>()
+            * t
+            / 4096.0;
+        assert!((quarter - still_quarter).norm() > 0.1 * quarter.norm());
+        assert_relative_eq!(quarter.x, expected.x, max_relative = 1e-5);
+        assert_relative_eq!(quarter.y, expected.y, max_relative = 1e-5);
+    }
+
     /// Sane & Dickinson's rotational force is π(0.75 − x_r) ρ |u| α̇' c² Δr along n̂_c:
     /// one strip at one instant by hand, and it vanishes without rotation.
     #[test]
