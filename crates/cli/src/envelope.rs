@@ -12,7 +12,7 @@ use serde_json::json;
 use vinsect_scenario::config::GridAxis;
 use vinsect_scenario::envelope::{self, Envelope, Grid};
 use vinsect_scenario::hover::rows;
-use vinsect_scenario::input::Kind;
+use vinsect_scenario::input::EnvelopeFileError;
 use vinsect_scenario::output::scenario_toml;
 use vinsect_scenario::validate::{MAX_TRIM_SPEED_M_S, check_grid, check_jobs};
 use vinsect_scenario::{Config, ConfigError, flight};
@@ -273,18 +273,13 @@ fn summarise(env: &Envelope) -> Summary {
 }
 
 /// Reads the envelope that `control.envelope_file` names (relative to `base`, the
-/// scenario file's folder), with the `scenario.toml` beside it.
+/// scenario file's folder), with the `scenario.toml` beside it
+/// (`vinsect_scenario::input::read_envelope`); `None` without the key or with another gain.
 pub fn load(config: &Config, base: &Path) -> Result<Option<Envelope>, CliError> {
-    let Some(file) = &config.control.envelope_file else {
-        return Ok(None);
-    };
-    let path = base.join(file);
-    let csv = crate::output::read_text(&path, Kind::Table)
-        .map_err(|e| e.naming("read the `control.envelope_file`"))?;
-    let toml_path = path.with_file_name("scenario.toml");
-    let toml = crate::output::read_text(&toml_path, Kind::CONFIG)
-        .map_err(|e| e.naming("read the scenario.toml beside `control.envelope_file`"))?;
-    Envelope::from_files(&csv, &toml)
-        .map(Some)
-        .map_err(|e| CliError::config_in(&path, e))
+    vinsect_scenario::input::read_envelope(config, base).map_err(|e| match e {
+        EnvelopeFileError::Read { what, path, source } => {
+            crate::output::read_error(&path, source).naming(what)
+        }
+        EnvelopeFileError::Invalid { path, source } => CliError::config_in(&path, source),
+    })
 }

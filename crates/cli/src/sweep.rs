@@ -456,12 +456,21 @@ fn fly_one(
             )
         })
     };
+    // A scheduled gain over `control.envelope_file` (absolute once the base file was
+    // loaded, else relative to the working folder): read for each flight, so that a
+    // point whose physics differ from the envelope's is refused in its row.
+    let envelope = match vinsect_scenario::input::read_envelope(&config, Path::new("")) {
+        Ok(e) => e,
+        Err(e) => return Ok((index, sweep.csv_row(&failed_row(index, e.to_string()).row))),
+    };
     let outcome = match keep {
-        None => catching(&mut || sweep::fly(index, &config)),
+        None => catching(&mut || sweep::fly_with(index, &config, envelope.clone(), &mut ())),
         Some(dir) => {
             let dir = dir.join(format!("{index:0width$}"));
             let mut kept = KeptTrajectory::new(&dir, Columns::of(&config))?;
-            let outcome = catching(&mut || sweep::fly_observed(index, &config, &mut kept.writer));
+            let outcome = catching(&mut || {
+                sweep::fly_with(index, &config, envelope.clone(), &mut kept.writer)
+            });
             kept.finish(outcome.flight.as_ref().map(|f| f.error.is_some()))?;
             outcome
         }

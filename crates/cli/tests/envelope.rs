@@ -192,6 +192,39 @@ fn scheduling_over_an_envelope_file() {
         std::fs::read(dir.path().join("out/trajectory.csv")).unwrap(),
         std::fs::read(dir.path().join("again/trajectory.csv")).unwrap()
     );
+    // A sweep over the scheduled scenario reads the envelope for each flight: the point
+    // with the scenario's physics flies the run's flight, a heavier insect is refused in
+    // its row, naming the key that differs.
+    std::fs::write(
+        dir.path().join("w.toml"),
+        "base = \"scheduled.toml\"\n[[param]]\npath = \"insect.mass_kg\"\nvalues = [2e-6, 2.2e-6]\n",
+    )
+    .unwrap();
+    let o = vinsect(
+        &[
+            "sweep",
+            "w.toml",
+            "--out",
+            "sw",
+            "--jobs",
+            "1",
+            "--keep-trajectories",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(dir.path().join("out/trajectory.csv")).unwrap(),
+        std::fs::read(dir.path().join("sw/flights/0/trajectory.csv")).unwrap()
+    );
+    let rows = std::fs::read_to_string(dir.path().join("sw/sweep.csv")).unwrap();
+    let rows: Vec<&str> = rows.lines().collect();
+    assert!(rows[1].starts_with("0,2e-6,ok,"), "{}", rows[1]);
+    assert!(
+        rows[2].starts_with("1,2.2e-6,error,") && rows[2].contains("insect.mass_kg"),
+        "{}",
+        rows[2]
+    );
     // The same envelope for a heavier insect is refused.
     let heavy = dir.path().join("heavy.toml");
     std::fs::write(&heavy, "[insect]\nmass_kg = 2.2e-6\n").unwrap();

@@ -111,7 +111,7 @@ pub fn read_text(path: &Path, kind: Kind) -> Result<String, Failure> {
 }
 
 /// The exception for a file at `path` that could not be read.
-fn read_failure(path: &Path, e: ReadError) -> Failure {
+pub fn read_failure(path: &Path, e: ReadError) -> Failure {
     match e {
         ReadError::Io(e) => {
             let message = format!("cannot read {}: {e}", path.display());

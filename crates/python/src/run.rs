@@ -17,11 +17,10 @@ use vinsect_scenario::sim::{Observer, Record, Substep};
 use vinsect_scenario::within::{SUBSTEPS_HEADER, substeps_csv};
 use vinsect_scenario::{Config, ConfigError, ScenarioError, Simulation, presets};
 
-use vinsect_scenario::config::GainKind;
 use vinsect_scenario::envelope::Envelope;
-use vinsect_scenario::input::Kind;
+use vinsect_scenario::input::{EnvelopeFileError, read_envelope};
 
-use crate::convert::{Source, config_from, config_to_py, json_to_py, read_text, with_overrides};
+use crate::convert::{Source, config_from, config_to_py, json_to_py, read_failure, with_overrides};
 use crate::error::Failure;
 use crate::tables::column_dict;
 
@@ -391,22 +390,15 @@ fn run_config(
 
 /// The envelope that `control.envelope_file` names (relative to `folder`) with the
 /// `scenario.toml` beside it, for a `gain = "scheduled"` flight (as `vinsect run` reads
-/// it); None without the key or with another gain.
-fn load_envelope(config: &Config, folder: &Path) -> Result<Option<Envelope>, Failure> {
-    let Some(file) = config
-        .control
-        .envelope_file
-        .as_ref()
-        .filter(|_| config.control.gain == GainKind::Scheduled)
-    else {
-        return Ok(None);
-    };
-    let path = folder.join(file);
-    let csv = read_text(&path, Kind::Table)?;
-    let toml = read_text(&path.with_file_name("scenario.toml"), Kind::CONFIG)?;
-    Envelope::from_files(&csv, &toml)
-        .map(Some)
-        .map_err(|e| Failure::from(e).in_file(&path.display().to_string()))
+/// it, `vinsect_scenario::input::read_envelope`); None without the key or with another
+/// gain.
+pub fn load_envelope(config: &Config, folder: &Path) -> Result<Option<Envelope>, Failure> {
+    read_envelope(config, folder).map_err(|e| match e {
+        EnvelopeFileError::Read { path, source, .. } => read_failure(&path, source),
+        EnvelopeFileError::Invalid { path, source } => {
+            Failure::from(source).in_file(&path.display().to_string())
+        }
+    })
 }
 
 /// The preset `name`; an unknown name is an error naming the key `preset`.

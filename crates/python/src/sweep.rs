@@ -58,20 +58,27 @@ fn load(source: Source) -> Result<Sweep, Failure> {
 /// A grid point flown: its row of `sweep.csv`, as the CLI flies it (a panic becomes a row
 /// with an error).
 fn fly_one(sweep: &Sweep, index: usize) -> (Row, String) {
-    let outcome = match sweep.config(index) {
-        Ok(config) => {
-            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| sweep::fly(index, &config)))
-                .unwrap_or_else(|panic| {
-                    let what = panic
-                        .downcast_ref::<&str>()
-                        .map(|s| s.to_string())
-                        .or_else(|| panic.downcast_ref::<String>().cloned())
-                        .unwrap_or_default();
-                    failed_row(
-                        index,
-                        format!("internal error (a panic, please report it): {what}"),
-                    )
-                })
+    let outcome = match sweep.config(index).map(|config| {
+        // As the CLI's sweep: the envelope of a scheduled gain is read for each flight.
+        let envelope = vinsect_scenario::input::read_envelope(&config, Path::new(""));
+        (config, envelope)
+    }) {
+        Ok((_, Err(e))) => failed_row(index, e.to_string()),
+        Ok((config, Ok(envelope))) => {
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                sweep::fly_with(index, &config, envelope, &mut ())
+            }))
+            .unwrap_or_else(|panic| {
+                let what = panic
+                    .downcast_ref::<&str>()
+                    .map(|s| s.to_string())
+                    .or_else(|| panic.downcast_ref::<String>().cloned())
+                    .unwrap_or_default();
+                failed_row(
+                    index,
+                    format!("internal error (a panic, please report it): {what}"),
+                )
+            })
         }
         Err(e) => failed_row(index, e.to_string()),
     };

@@ -128,6 +128,14 @@ def test_a_saved_envelope_schedules_the_gains_of_a_flight(cli, tmp_path):
     cli("run", cfg, "--duration", "2", "--out", tmp_path / "cli")
     from_file.save(tmp_path / "py")
     assert (tmp_path / "py" / "trajectory.csv").read_bytes() == (tmp_path / "cli" / "trajectory.csv").read_bytes()
+    # A sweep over the scheduled scenario reads the envelope for each flight, as the CLI's.
+    spec = tmp_path / "w.toml"
+    spec.write_text('base = "scheduled.toml"\n[set]\n"sim.duration_s" = 0.5\n[[param]]\npath = "insect.mass_kg"\nvalues = [2e-6, 2.2e-6]\n')
+    swept = vinsect.sweep(spec)
+    assert list(swept.table["status"]) == ["ok", "error"]
+    assert "insect.mass_kg" in swept.table["error"][1]
+    cli("sweep", spec, "--out", tmp_path / "clisweep", "--jobs", "1")
+    assert (tmp_path / "clisweep" / "sweep.csv").read_text() == swept.csv
     # A missing file is an OSError naming it, not a silent recomputation.
     (tmp_path / "env" / "envelope.csv").unlink()
     with pytest.raises(FileNotFoundError, match="envelope.csv"):

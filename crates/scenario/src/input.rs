@@ -194,6 +194,65 @@ pub fn read_beat_table(config: &mut Config, folder: &Path) -> Result<(), TableFi
     Ok(())
 }
 
+/// Why the envelope that `control.envelope_file` names could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum EnvelopeFileError {
+    /// A file could not be read: `what` is `"read the `control.envelope_file`"` or `"read
+    /// the scenario.toml beside `control.envelope_file`"`.
+    #[error("cannot {what} {}: {source}", path.display())]
+    Read {
+        /// Which file, as an action.
+        what: &'static str,
+        /// The file's path.
+        path: PathBuf,
+        /// Why.
+        source: ReadError,
+    },
+    /// The files are not an envelope for this configuration (the error names the key).
+    #[error("{}: {source}", path.display())]
+    Invalid {
+        /// The envelope's path.
+        path: PathBuf,
+        /// What is wrong.
+        source: ConfigError,
+    },
+}
+
+/// The envelope that `control.envelope_file` names (relative to `folder`; absolute once
+/// its scenario file was loaded, [`resolve_files`]) with the `scenario.toml` beside it,
+/// for a `gain = "scheduled"` flight; `None` without the key or with another gain. The
+/// simulation library reads no files: `vinsect run`, `vinsect sweep` and Python read it
+/// here and pass it to [`crate::SimulationBuilder::envelope`].
+pub fn read_envelope(
+    config: &Config,
+    folder: &Path,
+) -> Result<Option<crate::envelope::Envelope>, EnvelopeFileError> {
+    let Some(file) = config
+        .control
+        .envelope_file
+        .as_ref()
+        .filter(|_| config.control.gain == crate::config::GainKind::Scheduled)
+    else {
+        return Ok(None);
+    };
+    let path = folder.join(file);
+    let read = |what, path: &Path| {
+        read_text(path, Kind::Table).map_err(|source| EnvelopeFileError::Read {
+            what,
+            path: path.to_path_buf(),
+            source,
+        })
+    };
+    let csv = read("read the `control.envelope_file`", &path)?;
+    let toml = read(
+        "read the scenario.toml beside `control.envelope_file`",
+        &path.with_file_name("scenario.toml"),
+    )?;
+    crate::envelope::Envelope::from_files(&csv, &toml)
+        .map(Some)
+        .map_err(|source| EnvelopeFileError::Invalid { path, source })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -705,6 +705,18 @@ pub fn fly(index: usize, config: &Config) -> FlightOutcome {
 /// file). The flight's records are not kept; an observer that stops the flight makes it
 /// fail ([`crate::ScenarioError::Stopped`]).
 pub fn fly_observed(index: usize, config: &Config, observer: &mut dyn Observer) -> FlightOutcome {
+    fly_with(index, config, None, observer)
+}
+
+/// As [`fly_observed`], with the envelope a `gain = "scheduled"` flight interpolates over
+/// when `control.envelope_file` names one (read by the caller,
+/// [`crate::input::read_envelope`]: the library reads no files).
+pub fn fly_with(
+    index: usize,
+    config: &Config,
+    envelope: Option<crate::envelope::Envelope>,
+    observer: &mut dyn Observer,
+) -> FlightOutcome {
     let mut metrics = RowMetrics::default();
     let fail = |metrics, e: String, flight| FlightOutcome {
         row: Row {
@@ -714,7 +726,11 @@ pub fn fly_observed(index: usize, config: &Config, observer: &mut dyn Observer) 
         },
         flight,
     };
-    let mut sim = match Simulation::new(config) {
+    let built = match envelope {
+        None => Simulation::new(config),
+        Some(e) => Simulation::builder(config).and_then(|b| b.envelope(e).build()),
+    };
+    let mut sim = match built {
         Ok(s) => s,
         Err(e) => return fail(metrics, e.to_string(), None),
     };
