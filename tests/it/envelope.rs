@@ -340,3 +340,38 @@ fn bad_envelope_and_gain_keys_are_refused_naming_the_key() {
         assert!(flight::design_at(&config, &plant, v).is_err(), "{v:?}");
     }
 }
+
+/// Where corners of a cell have no usable trim, the schedule renormalises the bilinear
+/// weights over the usable ones; where none of the four is usable, it takes the usable
+/// node nearest in the (vx, vy) plane.
+#[test]
+fn the_schedule_skips_unusable_corners() {
+    let mut config = preset("paper-point-to-point");
+    small_schedule(&mut config); // vx −0.5, 0, 0.5, 1; vy −0.5, 0, 0.5 (vy inner)
+    let plant = flight::design_plant(&config).unwrap();
+    let full = Envelope::compute(&config, &plant, Grid::schedule(&config)).unwrap();
+    let index = |vx: f64, vy: f64| {
+        full.points
+            .iter()
+            .position(|p| p.velocity == Vector2::new(vx, vy))
+            .unwrap()
+    };
+    // One corner of the cell [0, 0.5]² removed: its centre is the mean of the other three.
+    let mut env = full.clone();
+    env.points[index(0.0, 0.0)].trim = None;
+    let s = gains::Schedule::new(&config, &env).unwrap();
+    let corners = [(0.5, 0.0), (0.0, 0.5), (0.5, 0.5)].map(|(x, y)| s.at(Vector2::new(x, y)));
+    let centre = s.at(Vector2::new(0.25, 0.25));
+    let mean = |f: &dyn Fn(&gains::Gain) -> f64| corners.iter().map(f).sum::<f64>() / 3.0;
+    assert!((centre.theta_bar - mean(&|g| g.theta_bar)).abs() < 1e-12);
+    assert!((centre.phi_bar - mean(&|g| g.phi_bar)).abs() < 1e-12 * centre.phi_bar);
+    // All four removed: the nearest usable node, (1, 0.5) from (0.3, 0.45) (the nearest
+    // by vx alone would be (0.5, −0.5)).
+    let mut env = full.clone();
+    for (x, y) in [(0.0, 0.0), (0.5, 0.0), (0.0, 0.5), (0.5, 0.5)] {
+        env.points[index(x, y)].trim = None;
+    }
+    let s = gains::Schedule::new(&config, &env).unwrap();
+    assert_eq!(s.at(Vector2::new(0.3, 0.45)), s.at(Vector2::new(1.0, 0.5)));
+    assert_ne!(s.at(Vector2::new(0.3, 0.45)), s.at(Vector2::new(0.5, -0.5)));
+}

@@ -190,3 +190,22 @@ proptest! {
         prop_assert!(held, "not held at {target:?}");
     }
 }
+
+/// The final distance of a tracking flight is to the curve's end (the destination), also
+/// when the flight ends before reaching it: then the last look-ahead target lies behind
+/// the end and the two distances differ.
+#[test]
+fn final_distance_is_to_the_curves_end() {
+    let mut config = preset("paper-tracking");
+    config.sim.duration_s = Some(0.5);
+    let (_, flight, m) = fly(&config);
+    assert!(!flight.reached_end);
+    let end = Vector2::new(1.0, 0.0); // the paper's cosine, eq. (36), at x = 1 m
+    let at = Vector2::new(flight.final_state[0], flight.final_state[1]);
+    let last_target = flight.records.last().unwrap().target;
+    assert!(
+        ((at - last_target).norm() - (at - end).norm()).abs() > 1e-3,
+        "the test cannot tell the two apart"
+    );
+    assert_eq!(m.final_distance_m, (at - end).norm());
+}

@@ -39,6 +39,32 @@ fn trim_json_has_the_contract_keys() {
     assert_eq!(v["k"].as_array().unwrap().len(), 2);
     assert_eq!(v["closed_loop_eigenvalues"].as_array().unwrap().len(), 4);
     assert!(v["theta_bar_deg"].as_f64().unwrap() > 0.0, "tilted forward");
+    // The same trim as the envelope's node at that velocity (another writer), to the bit:
+    // both angles in degrees.
+    let e = vinsect(
+        &[
+            "envelope",
+            "--vx",
+            "0.5:0.5:1",
+            "--vy",
+            "0.2:0.2:1",
+            "--out",
+            "env",
+            "--jobs",
+            "1",
+        ],
+        dir.path(),
+    );
+    assert!(e.status.success(), "{}", stderr(&e));
+    let csv = std::fs::read_to_string(dir.path().join("env/envelope.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let row: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for key in ["theta_bar_deg", "phi_bar_deg"] {
+        let at = header.iter().position(|h| *h == key).unwrap();
+        let from_csv: f64 = row[at].parse().unwrap();
+        assert_eq!(v[key].as_f64().unwrap(), from_csv, "{key}");
+    }
     // At rest the trim is the hover trim of `vinsect hover`.
     let t = vinsect(&["trim", "--json"], dir.path());
     let h = vinsect(&["hover", "--json"], dir.path());

@@ -322,6 +322,11 @@ mod tests {
     #[test]
     fn cosine_closest_point_is_stationary_and_global() {
         let c = PaperCosine::new();
+        // Beyond the ends the end points are the nearest (the stationarity condition does
+        // not change sign there; only the explicit end-point candidates find them).
+        assert_eq!(c.closest(Vector2::new(1.2, -0.1), 0.0), 1.0);
+        assert_eq!(c.closest(Vector2::new(1.05, 0.02), 0.3), 1.0);
+        assert_eq!(c.closest(Vector2::new(-0.2, -0.1), 0.0), 0.0);
         // Points under the peak (two local minima: the global one must be found), above
         // it, beside the curve.
         for (px, py) in [
