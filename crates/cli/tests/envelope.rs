@@ -39,8 +39,9 @@ fn trim_json_has_the_contract_keys() {
     assert_eq!(v["k"].as_array().unwrap().len(), 2);
     assert_eq!(v["closed_loop_eigenvalues"].as_array().unwrap().len(), 4);
     assert!(v["theta_bar_deg"].as_f64().unwrap() > 0.0, "tilted forward");
-    // The same trim as the envelope's node at that velocity (another writer), to the bit:
-    // both angles in degrees.
+    // The same trim as the envelope's node at that velocity (another writer and another
+    // path to the trim, so to the trim's tolerance, not to the bit: debug builds differ
+    // in the last digits): both angles in degrees (radians would be 57× off).
     let e = vinsect(
         &[
             "envelope",
@@ -63,7 +64,11 @@ fn trim_json_has_the_contract_keys() {
     for key in ["theta_bar_deg", "phi_bar_deg"] {
         let at = header.iter().position(|h| *h == key).unwrap();
         let from_csv: f64 = row[at].parse().unwrap();
-        assert_eq!(v[key].as_f64().unwrap(), from_csv, "{key}");
+        let json = v[key].as_f64().unwrap();
+        assert!(
+            (json - from_csv).abs() <= 1e-9 * from_csv.abs().max(1.0),
+            "{key}: trim {json} vs envelope {from_csv}"
+        );
     }
     // At rest the trim is the hover trim of `vinsect hover`.
     let t = vinsect(&["trim", "--json"], dir.path());
