@@ -19,9 +19,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
 use rayon::prelude::*;
 use vinsect_scenario::input::Kind;
 use vinsect_scenario::output::{Columns, TrajectoryWriter};
-use vinsect_scenario::sweep::{
-    self, Base, FlightOutcome, Row, RowMetrics, Shard, Sweep, SweepError, SweepSpec,
-};
+use vinsect_scenario::sweep::{self, Base, Shard, Sweep, SweepError, SweepSpec};
 use vinsect_scenario::validate::check_jobs;
 use vinsect_scenario::{ConfigError, presets};
 
@@ -439,38 +437,16 @@ fn fly_one(
     keep: Option<&Path>,
     width: usize,
 ) -> Result<(usize, String), CliError> {
-    let config = match sweep.config(index) {
-        Ok(c) => c,
-        Err(e) => return Ok((index, sweep.csv_row(&failed_row(index, e.to_string()).row))),
-    };
-    let catching = |fly: &mut dyn FnMut() -> FlightOutcome| {
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(fly)).unwrap_or_else(|panic| {
-            let what = panic
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| panic.downcast_ref::<String>().cloned())
-                .unwrap_or_default();
-            failed_row(
-                index,
-                format!("internal error (a panic, please report it): {what}"),
-            )
-        })
-    };
-    // A scheduled gain over `control.envelope_file` (absolute once the base file was
-    // loaded, else relative to the working folder): read for each flight, so that a
-    // point whose physics differ from the envelope's is refused in its row.
-    let envelope = match vinsect_scenario::input::read_envelope(&config, Path::new("")) {
-        Ok(e) => e,
-        Err(e) => return Ok((index, sweep.csv_row(&failed_row(index, e.to_string()).row))),
+    let (config, envelope) = match vinsect_scenario::input::sweep_point(sweep, index) {
+        Ok(point) => point,
+        Err(e) => return Ok((index, sweep.csv_row(&sweep::failed(index, e).row))),
     };
     let outcome = match keep {
-        None => catching(&mut || sweep::fly_with(index, &config, envelope.clone(), &mut ())),
+        None => sweep::fly_catching(index, &config, envelope, &mut ()),
         Some(dir) => {
             let dir = dir.join(format!("{index:0width$}"));
             let mut kept = KeptTrajectory::new(&dir, Columns::of(&config))?;
-            let outcome = catching(&mut || {
-                sweep::fly_with(index, &config, envelope.clone(), &mut kept.writer)
-            });
+            let outcome = sweep::fly_catching(index, &config, envelope, &mut kept.writer);
             kept.finish(outcome.flight.as_ref().map(|f| f.error.is_some()))?;
             outcome
         }
@@ -534,17 +510,6 @@ impl KeptTrajectory {
             }
             _ => Ok(()),
         }
-    }
-}
-
-fn failed_row(index: usize, error: String) -> FlightOutcome {
-    FlightOutcome {
-        row: Row {
-            index,
-            metrics: RowMetrics::default(),
-            error: Some(error),
-        },
-        flight: None,
     }
 }
 

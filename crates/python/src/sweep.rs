@@ -14,9 +14,7 @@ use pyo3::types::{PyDict, PyList};
 use rayon::prelude::*;
 use toml::Value;
 use vinsect_scenario::input::Kind;
-use vinsect_scenario::sweep::{
-    self, Base, FlightOutcome, Row, RowMetrics, Sweep, SweepError, SweepSpec,
-};
+use vinsect_scenario::sweep::{self, Base, Row, Sweep, SweepError, SweepSpec};
 
 use crate::convert::{Source, config_from_file, jobs_arg, read_text, toml_to_py};
 use crate::error::Failure;
@@ -58,43 +56,12 @@ fn load(source: Source) -> Result<Sweep, Failure> {
 /// A grid point flown: its row of `sweep.csv`, as the CLI flies it (a panic becomes a row
 /// with an error).
 fn fly_one(sweep: &Sweep, index: usize) -> (Row, String) {
-    let outcome = match sweep.config(index).map(|config| {
-        // As the CLI's sweep: the envelope of a scheduled gain is read for each flight.
-        let envelope = vinsect_scenario::input::read_envelope(&config, Path::new(""));
-        (config, envelope)
-    }) {
-        Ok((_, Err(e))) => failed_row(index, e.to_string()),
-        Ok((config, Ok(envelope))) => {
-            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                sweep::fly_with(index, &config, envelope, &mut ())
-            }))
-            .unwrap_or_else(|panic| {
-                let what = panic
-                    .downcast_ref::<&str>()
-                    .map(|s| s.to_string())
-                    .or_else(|| panic.downcast_ref::<String>().cloned())
-                    .unwrap_or_default();
-                failed_row(
-                    index,
-                    format!("internal error (a panic, please report it): {what}"),
-                )
-            })
-        }
-        Err(e) => failed_row(index, e.to_string()),
+    let outcome = match vinsect_scenario::input::sweep_point(sweep, index) {
+        Ok((config, envelope)) => sweep::fly_catching(index, &config, envelope, &mut ()),
+        Err(e) => sweep::failed(index, e),
     };
     let line = sweep.csv_row(&outcome.row);
     (outcome.row, line)
-}
-
-fn failed_row(index: usize, error: String) -> FlightOutcome {
-    FlightOutcome {
-        row: Row {
-            index,
-            metrics: RowMetrics::default(),
-            error: Some(error),
-        },
-        flight: None,
-    }
 }
 
 /// The result of a sweep: one row per grid point, in grid order.

@@ -218,6 +218,21 @@ pub enum EnvelopeFileError {
     },
 }
 
+/// The configuration of grid point `index` of `sweep` and the envelope its scheduled gain
+/// interpolates over (`control.envelope_file`, read for each point, so that a point whose
+/// physics differ from the envelope's fails in its row naming the key), ready for
+/// [`crate::sweep::fly_catching`]; else the message of the point's row
+/// ([`crate::sweep::failed`]). The envelope's path is relative to the working folder
+/// (absolute once the sweep's base file was loaded, [`resolve_files`]).
+pub fn sweep_point(
+    sweep: &crate::sweep::Sweep,
+    index: usize,
+) -> Result<(Config, Option<crate::envelope::Envelope>), String> {
+    let config = sweep.config(index).map_err(|e| e.to_string())?;
+    let envelope = read_envelope(&config, Path::new("")).map_err(|e| e.to_string())?;
+    Ok((config, envelope))
+}
+
 /// The envelope that `control.envelope_file` names (relative to `folder`; absolute once
 /// its scenario file was loaded, [`resolve_files`]) with the `scenario.toml` beside it,
 /// for a `gain = "scheduled"` flight; `None` without the key or with another gain. The

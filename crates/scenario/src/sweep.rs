@@ -770,6 +770,44 @@ pub fn fly_with(
     }
 }
 
+/// As [`fly_with`], with a panic of the flight caught and turned into a row with an
+/// error ("internal error (a panic, please report it): …"), so that one grid point cannot
+/// end a sweep. `vinsect sweep` and Python's `vinsect.sweep` fly every point through here,
+/// with the configuration and envelope of [`crate::input::sweep_point`].
+pub fn fly_catching(
+    index: usize,
+    config: &Config,
+    envelope: Option<crate::envelope::Envelope>,
+    observer: &mut dyn Observer,
+) -> FlightOutcome {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        fly_with(index, config, envelope, observer)
+    }))
+    .unwrap_or_else(|panic| {
+        let what = panic
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| panic.downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        failed(
+            index,
+            format!("internal error (a panic, please report it): {what}"),
+        )
+    })
+}
+
+/// The row of grid point `index` that could not be flown, with its `error` and no metric.
+pub fn failed(index: usize, error: String) -> FlightOutcome {
+    FlightOutcome {
+        row: Row {
+            index,
+            metrics: RowMetrics::default(),
+            error: Some(error),
+        },
+        flight: None,
+    }
+}
+
 /// The `I/N` slice of a grid for sharding: indices with `index % n == i - 1`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Shard {
@@ -995,6 +1033,49 @@ mod tests {
             Base::File(_) => panic!("no files in unit tests"),
         };
         Sweep::new(&spec, &base)
+    }
+
+    /// A flight that panics (here its observer, at the third step) is the row of an
+    /// internal error naming the panic, and the sweep goes on: the CLI's and Python's sweeps
+    /// both fly through `fly_catching`.
+    #[test]
+    fn a_panicking_flight_is_a_row_with_its_message() {
+        struct PanicAt(usize);
+        impl Observer for PanicAt {
+            fn step(&mut self, record: &crate::sim::Record) -> std::ops::ControlFlow<()> {
+                self.0 -= 1;
+                assert!(self.0 > 0, "observer gave up at t = {} s", record.t);
+                std::ops::ControlFlow::Continue(())
+            }
+        }
+        let s = sweep(
+            r#"preset = "paper-point-to-point"
+            [[param]]
+            path = "sim.duration_s"
+            values = [0.05]"#,
+        )
+        .unwrap();
+        let (config, envelope) = crate::input::sweep_point(&s, 0).unwrap();
+        let quiet = std::panic::take_hook();
+        std::panic::set_hook(Box::new(|_| {}));
+        let outcome = fly_catching(0, &config, envelope, &mut PanicAt(3));
+        std::panic::set_hook(quiet);
+        assert!(outcome.flight.is_none());
+        let error = outcome.row.error.as_deref().unwrap();
+        assert!(
+            error.starts_with(
+                "internal error (a panic, please report it): observer gave up at t = "
+            ),
+            "{error}"
+        );
+        assert_eq!(outcome.row.metrics, RowMetrics::default());
+        let line = s.csv_row(&outcome.row);
+        assert!(line.starts_with("0,0.05,error,"), "{line}");
+        // The same point without the panic flies.
+        let (config, envelope) = crate::input::sweep_point(&s, 0).unwrap();
+        let ok = fly_catching(0, &config, envelope, &mut ());
+        assert_eq!(ok.row.error, None);
+        assert!(ok.row.metrics.steps.unwrap() > 3);
     }
 
     fn floats(p: &Param) -> Vec<f64> {
