@@ -16,8 +16,8 @@ use vinsect_scenario::{
 };
 
 use crate::error::CliError;
-use crate::folder::{Outputs, SetKind, Staging, WriteBehind, write_synced};
 use crate::output::{csv_io, errln, outln, print_json, read_error, read_text};
+use vinsect_scenario::folder::{Outputs, SetKind, Staging, WriteBehind, write_synced};
 use vinsect_scenario::input::{Kind, TableFileError};
 
 /// Loads the configuration from `--config FILE`, or the defaults.

@@ -133,6 +133,17 @@ fn in_file(path: Option<&Path>) -> String {
     path.map_or(String::new(), |p| format!("{}: ", p.display()))
 }
 
+impl From<vinsect_scenario::folder::FolderError> for CliError {
+    fn from(e: vinsect_scenario::folder::FolderError) -> Self {
+        use vinsect_scenario::folder::FolderError;
+        match e {
+            FolderError::OtherKind(message) => Self::Input(message),
+            FolderError::Busy { dir, holder } => Self::Busy { dir, holder },
+            FolderError::Io { what, path, source } => Self::Io { what, path, source },
+        }
+    }
+}
+
 impl CliError {
     /// The process exit code of this error.
     pub fn exit_code(&self) -> u8 {

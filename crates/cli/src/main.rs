@@ -18,7 +18,6 @@ mod animate;
 mod commands;
 mod envelope;
 mod error;
-mod folder;
 mod output;
 mod serve;
 mod sweep;

@@ -79,7 +79,7 @@ pub fn read_error(path: &Path, e: ReadError) -> CliError {
 /// first written beside its target under a temporary name, and only when all are written
 /// are they renamed over the old ones, in order. A failure removes every temporary file;
 /// a file already renamed stays (list the file that makes a folder's pair consistent
-/// last). The caller holds the folder's lock ([`crate::folder::FolderLock`]), so no other
+/// last). The caller holds the folder's lock ([`vinsect_scenario::folder::FolderLock`]), so no other
 /// vinsect writes there meanwhile.
 pub fn write_atomically(dir: &Path, files: &[(&str, &str)]) -> Result<(), CliError> {
     std::fs::create_dir_all(dir).map_err(|e| CliError::io("create the output folder", dir, e))?;

@@ -24,11 +24,11 @@ use vinsect_scenario::validate::check_jobs;
 use vinsect_scenario::{ConfigError, presets};
 
 use crate::error::CliError;
-use crate::folder::{Busy, FolderLock, META, Outputs};
 use crate::output::{
     csv_io, errln, outln, read_text, read_text_if_present, remove_stale_temporaries,
     write_atomically,
 };
+use vinsect_scenario::folder::{Busy, FolderLock, META, Outputs};
 
 /// Longest time between two rewrites of `sweep.csv` while flights finish.
 const CHECKPOINT: Duration = Duration::from_millis(500);

@@ -9,8 +9,8 @@ use vinsect_scenario::wingbeat::{self, trace_csv, trace_json};
 
 use crate::commands::{check_condition, load_config};
 use crate::error::CliError;
-use crate::folder::{Outputs, SetKind, Staging};
 use crate::output::{outln, print_json, write_stdout};
+use vinsect_scenario::folder::{Outputs, SetKind, Staging};
 
 /// Largest accepted `--samples` (a guard against typos).
 const MAX_SAMPLES: usize = 1_000_000;

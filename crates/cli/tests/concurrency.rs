@@ -171,6 +171,43 @@ fn partial_outputs_never_sit_beside_later_good_ones() {
     assert!(!legacy.join("trajectory.partial.csv").exists());
 }
 
+/// A folder where one of a run's names goes (here `summary.partial.json`, which a complete
+/// run removes) makes the run fail with exit code 4 before its set is shown: the earlier
+/// run's files are all still those shown, and the failed set is gone.
+#[test]
+fn a_folder_in_the_way_fails_the_run_before_the_switch() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(&vinsect(&["run", "--out", "o", "--duration", "0.3"], d));
+    let before = snapshot(&d.join("o")).unwrap();
+    let current = std::fs::read_link(d.join("o/.vinsect/current")).unwrap();
+    std::fs::create_dir(d.join("o/summary.partial.json")).unwrap();
+    let o = vinsect(&["run", "--out", "o", "--duration", "0.4"], d);
+    assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("summary.partial.json: it is a folder"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(snapshot(&d.join("o")), Some(before));
+    assert_eq!(
+        std::fs::read_link(d.join("o/.vinsect/current")).unwrap(),
+        current
+    );
+    assert_eq!(sets(&d.join("o")), 1);
+    assert!(leftovers(&d.join("o")).is_empty());
+    // A plain file of an earlier version where the folder stands is kept as well.
+    let plain = d.join("plain");
+    std::fs::create_dir_all(plain.join("summary.json")).unwrap();
+    std::fs::write(plain.join("trajectory.csv"), "old").unwrap();
+    let o = vinsect(&["run", "--out", "plain", "--duration", "0.1"], d);
+    assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(plain.join("trajectory.csv")).unwrap(),
+        "old"
+    );
+}
+
 /// A run killed by SIGKILL while it flies leaves the earlier outputs as they were; the
 /// next run cleans up what it left.
 #[test]

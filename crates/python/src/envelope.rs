@@ -284,6 +284,7 @@ pub fn envelope_grid<'py>(
             toml: scenario_toml(&env.config),
             len: env.points.len(),
             files: [("envelope.csv", true), ("scenario.toml", false)],
+            kind: vinsect_scenario::folder::Outputs::Envelope,
             csv,
         },
         feasible: env.points.iter().filter(|p| p.trim.is_some()).count(),

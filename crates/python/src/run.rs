@@ -18,6 +18,9 @@ use vinsect_scenario::within::{SUBSTEPS_HEADER, substeps_csv};
 use vinsect_scenario::{Config, ConfigError, ScenarioError, Simulation, presets};
 
 use vinsect_scenario::envelope::Envelope;
+use vinsect_scenario::folder::{
+    Busy, FolderError, FolderLock, Outputs, RUN_LOCK_WAIT, SetKind, Staging,
+};
 use vinsect_scenario::input::{EnvelopeFileError, read_envelope};
 
 use crate::convert::{Source, config_from, config_to_py, json_to_py, read_failure, with_overrides};
@@ -289,16 +292,88 @@ impl Run {
             .unbind())
     }
 
-    /// Writes the CLI's files into `dir` (created if missing), each replaced atomically:
-    /// `trajectory.csv`, `summary.json` and `scenario.toml` (and with `sim.every_substep`,
-    /// `trajectory_substeps.csv`), byte for byte those of `vinsect run --out DIR`; for a
-    /// flight that failed part-way (`ModelError.run`), `trajectory.partial.csv` and
-    /// `summary.partial.json` (and `trajectory_substeps.partial.csv`).
+    /// Writes the CLI's files into `dir` (created if missing) as `vinsect run --out DIR`
+    /// writes them, byte for byte and as one set (all of them replaced at once, under the
+    /// folder's lock): `trajectory.csv`, `summary.json` and `scenario.toml` (and with
+    /// `sim.every_substep`, `trajectory_substeps.csv`); for a flight that failed part-way
+    /// (`ModelError.run`), `trajectory.partial.csv` and `summary.partial.json` (and
+    /// `trajectory_substeps.partial.csv`) beside the last complete run's files. A folder
+    /// that holds the outputs of `vinsect sweep`, `vinsect envelope` or `vinsect wingbeat`
+    /// is refused (`ConfigError`, key `dir`).
     fn save(&self, py: Python<'_>, dir: PathBuf) -> PyResult<()> {
         let files = self.files();
-        py.detach(|| write_atomically(&dir, &files))
-            .map_err(PyOSError::new_err)
+        let partial = self.partial;
+        py.detach(|| publish_run(&dir, &files, partial))
+            .map_err(|e| folder_failure(e).into())
     }
+}
+
+/// Publishes a run's `files` into output folder `dir` as one set, as `vinsect run --out
+/// DIR` does (`vinsect_scenario::folder`): under the folder's lock, refusing a folder that
+/// holds another kind of output; a failed flight's partial files beside the last complete
+/// run's.
+fn publish_run(dir: &Path, files: &[(&str, String)], partial: bool) -> Result<(), SaveError> {
+    check_dir_name(dir)?;
+    Outputs::Run.check(dir, "dir")?;
+    let set = Staging::new(dir)?;
+    for (name, text) in files {
+        set.write(name, text)?;
+    }
+    set.publish(if partial {
+        SetKind::Partial
+    } else {
+        SetKind::Complete
+    })?;
+    Ok(())
+}
+
+/// Why a `save(dir)` failed.
+#[derive(Debug)]
+pub enum SaveError {
+    /// The folder cannot be written, or holds another kind of output.
+    Folder(FolderError),
+    /// An I/O failure outside the folder protocol (the message).
+    Io(String),
+}
+
+impl From<FolderError> for SaveError {
+    fn from(e: FolderError) -> Self {
+        Self::Folder(e)
+    }
+}
+
+/// A failed save as the exception to raise: `ConfigError` (key `dir`) for a folder that
+/// holds another command's outputs, `OSError` for the rest.
+pub fn folder_failure(e: SaveError) -> Failure {
+    match e {
+        SaveError::Folder(FolderError::OtherKind(message)) => {
+            Failure::config(message, "dir".to_string())
+        }
+        SaveError::Folder(e) => Failure::Py(PyOSError::new_err(e.to_string())),
+        SaveError::Io(message) => Failure::Py(PyOSError::new_err(message)),
+    }
+}
+
+/// Refuses an empty folder name, which would write into the working folder unasked.
+fn check_dir_name(dir: &Path) -> Result<(), SaveError> {
+    if dir.as_os_str().is_empty() {
+        return Err(SaveError::Io(
+            "the folder name is empty: give a folder (\".\" for the working folder)".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// Writes the files of a table output (`kind`: a sweep's or an envelope's) into `dir`, as
+/// the CLI does: under the folder's lock, refusing a folder that holds another kind of
+/// output, each file replaced atomically.
+pub fn save_table(dir: &Path, kind: Outputs, files: &[(&str, String)]) -> Result<(), SaveError> {
+    check_dir_name(dir)?;
+    kind.check(dir, "dir")?;
+    let _lock = FolderLock::exclusive(dir, "python", Busy::Wait(RUN_LOCK_WAIT))?;
+    // Again under the lock: another kind of output may have arrived meanwhile.
+    kind.check(dir, "dir")?;
+    write_atomically(dir, files).map_err(SaveError::Io)
 }
 
 /// Writes `files` into `dir`: each first beside its target under a temporary name (unique
@@ -306,14 +381,8 @@ impl Run {
 /// renamed over the old ones. A target that cannot be replaced (a folder in its place) is
 /// found before any rename, so a failure leaves earlier outputs whole (as the CLI), and
 /// no temporary file stays.
-pub fn write_atomically(dir: &Path, files: &[(&str, String)]) -> Result<(), String> {
+fn write_atomically(dir: &Path, files: &[(&str, String)]) -> Result<(), String> {
     static CALLS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-    if dir.as_os_str().is_empty() {
-        // An empty name would write into the working folder unasked.
-        return Err(
-            "the folder name is empty: give a folder (\".\" for the working folder)".into(),
-        );
-    }
     std::fs::create_dir_all(dir)
         .map_err(|e| format!("cannot create the output folder {}: {e}", dir.display()))?;
     for (name, _) in files {

@@ -316,5 +316,6 @@ pub fn sweep_grid(
         toml: sweep.resolved_toml(),
         len: rows.len(),
         files: [("sweep.toml", false), ("sweep.csv", true)],
+        kind: vinsect_scenario::folder::Outputs::Sweep,
     }))
 }

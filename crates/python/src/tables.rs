@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use numpy::PyArray1;
-use pyo3::exceptions::{PyImportError, PyOSError};
+use pyo3::exceptions::PyImportError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -34,7 +34,9 @@ pub fn column_dict<'py, 'a, T, const N: usize>(
     Ok(d)
 }
 
-use crate::run::write_atomically;
+use vinsect_scenario::folder::Outputs;
+
+use crate::run::{folder_failure, save_table};
 
 /// The files of a sweep (`sweep.csv`, `sweep.toml`) or an envelope (`envelope.csv`,
 /// `scenario.toml`), and the CSV's columns.
@@ -49,6 +51,8 @@ pub struct CsvTable {
     pub len: usize,
     /// The file names, in the order the CLI writes them: `(name, is_csv)`.
     pub files: [(&'static str, bool); 2],
+    /// The kind of output folder they make.
+    pub kind: Outputs,
 }
 
 impl CsvTable {
@@ -65,14 +69,16 @@ impl CsvTable {
             .unbind())
     }
 
-    /// Writes both files into `dir` (created if missing), as the CLI's `--out DIR` does;
-    /// the GIL is released while writing.
+    /// Writes both files into `dir` (created if missing), as the CLI's `--out DIR` does
+    /// (under the folder's lock; a folder of another kind of output is refused); the GIL is
+    /// released while writing.
     pub fn save(&self, py: Python<'_>, dir: &Path) -> PyResult<()> {
         let files = self.files.map(|(name, is_csv)| {
             let text = if is_csv { &self.csv } else { &self.toml };
             (name, text.clone())
         });
-        py.detach(|| write_atomically(dir, &files))
-            .map_err(PyOSError::new_err)
+        let kind = self.kind;
+        py.detach(|| save_table(dir, kind, &files))
+            .map_err(|e| folder_failure(e).into())
     }
 }

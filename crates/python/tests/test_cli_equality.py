@@ -63,6 +63,35 @@ def test_a_diverging_flight_saves_the_cli_partial_files(cli, tmp_path):
     assert not (tmp_path / "py" / "trajectory.csv").exists()
 
 
+def test_a_saved_run_replaces_the_folders_set_as_a_whole(cli, tmp_path):
+    """`Run.save` publishes one set as `vinsect run --out` does: saved over a resolved CLI
+    run with substeps, the folder shows the saved run's files only (the CLI's substeps are
+    gone, not left beside a flight they are not of), through the set's links; a diverged
+    run saved next keeps the complete run's files beside its partial ones; and the CLI then
+    writes the folder again."""
+    out = tmp_path / "out"
+    cli("run", "--mode", "resolved", "--every-substep", "--duration", "0.03", "--out", out)
+    assert (out / "trajectory_substeps.csv").exists()
+    run = vinsect.run(duration=0.2)
+    run.save(out)
+    cli("run", "--duration", "0.2", "--out", tmp_path / "cli")
+    for name in ("trajectory.csv", "summary.json", "scenario.toml"):
+        assert (out / name).is_symlink(), name
+        assert read(out / name) == read(tmp_path / "cli" / name), name
+    assert not (out / "trajectory_substeps.csv").exists()
+    assert len(list((out / ".vinsect" / "sets").iterdir())) == 1
+    text = '[sim]\ndt_s = 0.5\nduration_s = 100\nintegrator = "semi-implicit-euler"\n[control]\nq_diag = [1e8, 1.0, 1e8, 1.0]\n'
+    with pytest.raises(vinsect.ModelError) as e:
+        vinsect.run(text)
+    e.value.run.save(out)
+    assert (out / "trajectory.partial.csv").exists() and (out / "summary.partial.json").exists()
+    for name in ("trajectory.csv", "summary.json", "scenario.toml"):
+        assert read(out / name) == read(tmp_path / "cli" / name), name
+    cli("run", "--duration", "0.1", "--out", out)
+    assert not (out / "trajectory.partial.csv").exists()
+    assert json.loads((out / "summary.json").read_text())["duration_s"] == 0.1
+
+
 CONDITIONS = [
     (0.0, 96.84, 0.0, 0.0),
     (20.0, 110.0, 0.8, 0.1),

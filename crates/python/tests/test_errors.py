@@ -216,7 +216,30 @@ def test_a_failed_save_leaves_the_earlier_files_whole(tmp_path):
     with pytest.raises(OSError, match="summary.json: it is a folder"):
         r.save(tmp_path)
     assert (tmp_path / "trajectory.csv").read_text() == "OLD"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["summary.json", "trajectory.csv"]
+    # The folder's bookkeeping (its lock, no set) is all that was added.
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".vinsect", "summary.json", "trajectory.csv"]
+    assert list((tmp_path / ".vinsect" / "sets").iterdir()) == []
+
+
+def test_a_folder_of_another_kind_of_output_is_refused(cli, tmp_path):
+    """As `vinsect run --out`: a run is not saved over a sweep's or an envelope's files, nor
+    a sweep's over a run's (ConfigError naming `dir`), and the folder is left as it was."""
+    sweep_dir = tmp_path / "sweep"
+    sweep_dir.mkdir()
+    (sweep_dir / "sweep.csv").write_text("OLD")
+    run = vinsect.run(duration=0.05)
+    with pytest.raises(ConfigError, match=r"holds the outputs of `vinsect sweep` \(sweep\.csv\)") as e:
+        run.save(sweep_dir)
+    assert e.value.key == "dir"
+    assert sorted(p.name for p in sweep_dir.iterdir()) == ["sweep.csv"]
+    run_dir = tmp_path / "run"
+    cli("run", "--duration", "0.05", "--out", run_dir)
+    before = {p.name: p.read_bytes() for p in run_dir.iterdir() if p.is_file()}
+    envelope = vinsect.envelope(vx="0:0:1", vy="0:0:1")
+    with pytest.raises(ConfigError, match=r"holds the outputs of `vinsect run`") as e:
+        envelope.save(run_dir)
+    assert e.value.key == "dir"
+    assert {p.name: p.read_bytes() for p in run_dir.iterdir() if p.is_file()} == before
 
 
 def test_threads_save_into_one_folder(tmp_path):

@@ -12,6 +12,7 @@ pub mod control;
 pub mod curve;
 pub mod envelope;
 pub mod flight;
+pub mod folder;
 pub mod gains;
 pub mod hover;
 pub mod input;

@@ -122,8 +122,11 @@ class Run:
     def save(self, dir: Union[str, os.PathLike[str]]) -> None:
         """Writes ``trajectory.csv``, ``summary.json`` and ``scenario.toml`` (and with
         ``sim.every_substep``, ``trajectory_substeps.csv``) into ``dir``, byte for byte
-        those of ``vinsect run --out DIR`` (a failed flight's run writes the ``.partial``
-        files)."""
+        those of ``vinsect run --out DIR`` and as one set, as the CLI publishes them (all
+        replaced at once under the folder's lock; a failed flight's run writes the
+        ``.partial`` files beside the last complete run's). A folder holding another
+        command's outputs (a sweep's, an envelope's, a wing-beat trace's) is refused:
+        ``ConfigError`` with ``key == "dir"``."""
 
 class SweepResult:
     """The rows of a sweep, one per grid point, in grid order."""
@@ -148,7 +151,9 @@ class SweepResult:
     def to_pandas(self) -> Any:
         """The table as a ``pandas.DataFrame`` (needs pandas)."""
     def save(self, dir: Union[str, os.PathLike[str]]) -> None:
-        """Writes ``sweep.csv`` and ``sweep.toml`` into ``dir``."""
+        """Writes ``sweep.csv`` and ``sweep.toml`` into ``dir`` under the folder's lock, as
+        ``vinsect sweep --out DIR``; a folder holding another command's outputs is
+        refused (``ConfigError``, ``key == "dir"``)."""
 
 def run(
     config: Optional[ConfigLike] = None,
@@ -358,7 +363,8 @@ class EnvelopeResult:
         """The table as a ``pandas.DataFrame`` (needs pandas)."""
     def save(self, dir: Union[str, os.PathLike[str]]) -> None:
         """Writes ``envelope.csv`` and ``scenario.toml`` into ``dir``, a folder that
-        ``control.envelope_file`` can name for ``gain = "scheduled"``."""
+        ``control.envelope_file`` can name for ``gain = "scheduled"``; a folder holding
+        another command's outputs is refused (``ConfigError``, ``key == "dir"``)."""
 
 def envelope(
     config: Optional[ConfigLike] = None,

@@ -1,5 +1,6 @@
 //! Output folders shared by processes: a lock per folder, and a run's files published as
-//! one set.
+//! one set. `vinsect` and the Python package write their output folders through here, so
+//! a folder is the same whichever wrote it.
 //!
 //! **The lock.** Every writer of an output folder (a run publishing its files, a sweep for
 //! its whole duration, `sweep-merge`) holds an exclusive advisory lock (`flock`, through
@@ -30,8 +31,53 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
-use crate::error::CliError;
-use crate::output::errln;
+/// Why an output folder could not be used or written.
+#[derive(Debug, thiserror::Error)]
+pub enum FolderError {
+    /// The folder holds the outputs of another kind (the CLI's exit code 2): writing
+    /// there would replace or hide them.
+    #[error("{0}")]
+    OtherKind(String),
+    /// Another process is writing the folder (it holds its lock).
+    #[error(
+        "{} is in use: {holder} is writing it (wait for it to finish, or choose another folder)",
+        dir.display()
+    )]
+    Busy {
+        /// The folder.
+        dir: PathBuf,
+        /// Who holds it, in words ("PID 123 (sweep)").
+        holder: String,
+    },
+    /// An input/output failure on `path`.
+    #[error("cannot {what} {}: {source}", path.display())]
+    Io {
+        /// What was being done ("create", "write", ...).
+        what: &'static str,
+        /// The file or folder.
+        path: PathBuf,
+        /// The system's error.
+        #[source]
+        source: io::Error,
+    },
+}
+
+impl FolderError {
+    fn io(what: &'static str, path: &Path, source: io::Error) -> Self {
+        Self::Io {
+            what,
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}
+
+/// A note on standard error (a failure to write it changes nothing).
+macro_rules! note {
+    ($($arg:tt)*) => {{
+        let _ = writeln!(io::stderr(), $($arg)*);
+    }};
+}
 
 /// The folder of vinsect's bookkeeping inside an output folder.
 pub const META: &str = ".vinsect";
@@ -112,7 +158,7 @@ impl Outputs {
     /// Refuses output folder `out` (given as `flag`) when it holds outputs of another
     /// kind (exit code 2): writing there would replace or hide them. A missing or empty
     /// folder, or one of this kind, is accepted.
-    pub fn check(self, out: &Path, flag: &str) -> Result<(), CliError> {
+    pub fn check(self, out: &Path, flag: &str) -> Result<(), FolderError> {
         for other in Self::ALL.into_iter().filter(|&k| k != self) {
             // Through the links: a dangling link of ours shows nothing.
             let held: Vec<&str> = other
@@ -122,7 +168,7 @@ impl Outputs {
                 .filter(|f| out.join(f).exists())
                 .collect();
             if !held.is_empty() {
-                return Err(CliError::Input(format!(
+                return Err(FolderError::OtherKind(format!(
                     "invalid value for {flag}: {} holds the outputs of `{}` ({}); `{}` would replace or hide them (accepted: a new or empty folder, or one written by `{}`)",
                     out.display(),
                     other.command(),
@@ -157,7 +203,7 @@ pub enum Busy {
 impl FolderLock {
     /// Locks `dir` (created if missing) exclusively for `what` (e.g. "sweep"), writing this
     /// process's PID and `what` into the lock file for others to read.
-    pub fn exclusive(dir: &Path, what: &str, busy: Busy) -> Result<Self, CliError> {
+    pub fn exclusive(dir: &Path, what: &str, busy: Busy) -> Result<Self, FolderError> {
         let mut file = open_lock_file(dir, true)?.expect("created");
         acquire(&file, dir, busy, false)?;
         let holder = format!("{} {what}\n", std::process::id());
@@ -174,7 +220,7 @@ impl FolderLock {
 
     /// Locks `dir` shared (for reading it while no writer is at work), refusing if a
     /// writer holds it; `None` if `dir` has no lock file (nothing vinsect wrote holds it).
-    pub fn shared(dir: &Path) -> Result<Option<Self>, CliError> {
+    pub fn shared(dir: &Path) -> Result<Option<Self>, FolderError> {
         let Some(file) = open_lock_file(dir, false)? else {
             return Ok(None);
         };
@@ -187,11 +233,11 @@ fn lock_path(dir: &Path) -> PathBuf {
     dir.join(META).join(LOCK)
 }
 
-fn open_lock_file(dir: &Path, create: bool) -> Result<Option<File>, CliError> {
+fn open_lock_file(dir: &Path, create: bool) -> Result<Option<File>, FolderError> {
     let meta = dir.join(META);
     if create {
         fs::create_dir_all(&meta)
-            .map_err(|e| CliError::io("create the output folder", &meta, e))?;
+            .map_err(|e| FolderError::io("create the output folder", &meta, e))?;
     }
     let path = lock_path(dir);
     match OpenOptions::new()
@@ -203,7 +249,7 @@ fn open_lock_file(dir: &Path, create: bool) -> Result<Option<File>, CliError> {
     {
         Ok(f) => Ok(Some(f)),
         Err(e) if !create && e.kind() == io::ErrorKind::NotFound => Ok(None),
-        Err(e) => Err(CliError::io("open the lock file", &path, e)),
+        Err(e) => Err(FolderError::io("open the lock file", &path, e)),
     }
 }
 
@@ -222,7 +268,7 @@ fn holder(dir: &Path) -> String {
     }
 }
 
-fn acquire(file: &File, dir: &Path, busy: Busy, shared: bool) -> Result<(), CliError> {
+fn acquire(file: &File, dir: &Path, busy: Busy, shared: bool) -> Result<(), FolderError> {
     let try_once = || {
         if shared {
             file.try_lock_shared()
@@ -236,14 +282,14 @@ fn acquire(file: &File, dir: &Path, busy: Busy, shared: bool) -> Result<(), CliE
         match try_once() {
             Ok(()) => return Ok(()),
             Err(TryLockError::Error(e)) if e.kind() == io::ErrorKind::Unsupported => {
-                errln!(
+                note!(
                     "warning: {} cannot be locked on this file system: concurrent vinsect processes writing it are not kept apart",
                     dir.display()
                 );
                 return Ok(());
             }
             Err(TryLockError::Error(e)) => {
-                return Err(CliError::io("lock", &lock_path(dir), e));
+                return Err(FolderError::io("lock", &lock_path(dir), e));
             }
             Err(TryLockError::WouldBlock) => {
                 let refuse = match busy {
@@ -251,13 +297,13 @@ fn acquire(file: &File, dir: &Path, busy: Busy, shared: bool) -> Result<(), CliE
                     Busy::Wait(limit) => started.elapsed() >= limit,
                 };
                 if refuse {
-                    return Err(CliError::Busy {
+                    return Err(FolderError::Busy {
                         dir: dir.to_path_buf(),
                         holder: holder(dir),
                     });
                 }
                 if !said {
-                    errln!(
+                    note!(
                         "note: waiting for {}, which is writing {}",
                         holder(dir),
                         dir.display()
@@ -296,12 +342,12 @@ static SERIAL: AtomicU64 = AtomicU64::new(0);
 
 impl Staging {
     /// A fresh set in output folder `out` (created if missing).
-    pub fn new(out: &Path) -> Result<Self, CliError> {
+    pub fn new(out: &Path) -> Result<Self, FolderError> {
         // Created under the folder's lock, so that another run's clean-up (also under the
         // lock) never sees it before its writer holds it.
         let _lock = FolderLock::exclusive(out, "run", Busy::Wait(RUN_LOCK_WAIT))?;
         let sets = out.join(META).join(SETS);
-        fs::create_dir_all(&sets).map_err(|e| CliError::io("create", &sets, e))?;
+        fs::create_dir_all(&sets).map_err(|e| FolderError::io("create", &sets, e))?;
         let nanos = SystemTime::now()
             .duration_since(UNIX_EPOCH)
             .map_or(0, |d| d.as_nanos());
@@ -311,10 +357,10 @@ impl Staging {
             SERIAL.fetch_add(1, Ordering::Relaxed)
         );
         let path = sets.join(&name);
-        fs::create_dir(&path).map_err(|e| CliError::io("create", &path, e))?;
+        fs::create_dir(&path).map_err(|e| FolderError::io("create", &path, e))?;
         let writer_path = path.join(WRITER);
         let writer =
-            File::create(&writer_path).map_err(|e| CliError::io("create", &writer_path, e))?;
+            File::create(&writer_path).map_err(|e| FolderError::io("create", &writer_path, e))?;
         // Marks the set as being written for the clean-up of other runs; where locks are
         // not supported, the clean-up spares sets with this file younger than a day.
         let _ = writer.try_lock();
@@ -333,34 +379,34 @@ impl Staging {
     }
 
     /// Creates file `name` of the set.
-    pub fn create(&self, name: &str) -> Result<File, CliError> {
+    pub fn create(&self, name: &str) -> Result<File, FolderError> {
         let p = self.path(name);
-        File::create(&p).map_err(|e| CliError::io("create", &p, e))
+        File::create(&p).map_err(|e| FolderError::io("create", &p, e))
     }
 
     /// Writes file `name` of the set (to disk: fsynced).
-    pub fn write(&self, name: &str, text: &str) -> Result<(), CliError> {
+    pub fn write(&self, name: &str, text: &str) -> Result<(), FolderError> {
         write_synced(&self.path(name), text)
     }
 
     /// Removes file `name` of the set, if it is there.
-    pub fn remove(&self, name: &str) -> Result<(), CliError> {
+    pub fn remove(&self, name: &str) -> Result<(), FolderError> {
         match fs::remove_file(self.path(name)) {
             Err(e) if e.kind() != io::ErrorKind::NotFound => {
-                Err(CliError::io("remove", &self.path(name), e))
+                Err(FolderError::io("remove", &self.path(name), e))
             }
             _ => Ok(()),
         }
     }
 
     /// Renames file `from` of the set to `to`.
-    pub fn rename(&self, from: &str, to: &str) -> Result<(), CliError> {
+    pub fn rename(&self, from: &str, to: &str) -> Result<(), FolderError> {
         fs::rename(self.path(from), self.path(to))
-            .map_err(|e| CliError::io("rename", &self.path(from), e))
+            .map_err(|e| FolderError::io("rename", &self.path(from), e))
     }
 
     /// Makes the set the one the output folder shows, as a whole: see the module's doc.
-    pub fn publish(mut self, kind: SetKind) -> Result<(), CliError> {
+    pub fn publish(mut self, kind: SetKind) -> Result<(), FolderError> {
         let _lock = FolderLock::exclusive(&self.out, "run", Busy::Wait(RUN_LOCK_WAIT))?;
         // Checked again under the lock: another kind of output may have arrived meanwhile.
         match kind {
@@ -372,8 +418,26 @@ impl Staging {
         let current = meta.join(CURRENT);
         let io = |what: &'static str, p: &Path| {
             let p = p.to_path_buf();
-            move |e| CliError::io(what, &p, e)
+            move |e| FolderError::io(what, &p, e)
         };
+        let shown: Vec<&str> = if kind == SetKind::WingBeat {
+            WINGBEAT.to_vec()
+        } else {
+            COMPLETE.iter().chain(&PARTIAL).copied().collect()
+        };
+        // A folder where one of the shown names goes cannot be replaced: found before the
+        // switch, so that the failure leaves the folder as it was (after it, the names
+        // already linked would show the new set and the rest the old one).
+        for name in &shown {
+            let visible = self.out.join(name);
+            let touched = kind != SetKind::Partial || self.path(name).exists();
+            if touched && fs::symlink_metadata(&visible).is_ok_and(|m| m.is_dir()) {
+                return Err(io("replace", &visible)(io::Error::new(
+                    io::ErrorKind::IsADirectory,
+                    "it is a folder",
+                )));
+            }
+        }
         if kind == SetKind::Partial {
             // The last complete run's files stay visible beside the partial ones.
             for name in COMPLETE {
@@ -398,11 +462,6 @@ impl Staging {
                 // The switch: one rename replaces the link, and with it the whole set.
                 fs::rename(&next, &current).map_err(io("replace", &current))?;
                 self.published = true;
-                let shown: Vec<&str> = if kind == SetKind::WingBeat {
-                    WINGBEAT.to_vec()
-                } else {
-                    COMPLETE.iter().chain(&PARTIAL).copied().collect()
-                };
                 for name in shown {
                     let visible = self.out.join(name);
                     let in_set = self.path(name).exists();
@@ -508,7 +567,6 @@ impl WriteBehind {
     }
 
     /// The data syncs made so far, and the bytes they put on disk.
-    #[cfg_attr(not(test), allow(dead_code))]
     pub fn synced(&self) -> (u32, u64) {
         (self.syncs, self.synced)
     }
@@ -539,11 +597,11 @@ impl Write for WriteBehind {
 
 /// Creates (or replaces) the file at `path` with `text`, fsynced. For a set's file from
 /// another thread ([`Staging::path`]).
-pub fn write_synced(path: &Path, text: &str) -> Result<(), CliError> {
-    let mut f = File::create(path).map_err(|e| CliError::io("create", path, e))?;
+pub fn write_synced(path: &Path, text: &str) -> Result<(), FolderError> {
+    let mut f = File::create(path).map_err(|e| FolderError::io("create", path, e))?;
     f.write_all(text.as_bytes())
         .and_then(|()| f.sync_all())
-        .map_err(|e| CliError::io("write", path, e))
+        .map_err(|e| FolderError::io("write", path, e))
 }
 
 /// Whether the set whose writer file is `writer` is still being written: its writer holds
