@@ -52,6 +52,17 @@ fn resolve_files(config: &mut Config, scenario: &std::path::Path) -> Result<(), 
 /// acceleration (docs/model.md §3.4).
 #[derive(Debug, Args)]
 pub struct ForcesArgs {
+    #[command(flatten)]
+    pub at: ConditionArgs,
+    /// Print exactly a JSON object {"p_n": …, "h_n": …} (newtons, per wing).
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A flight condition and the model it is evaluated with (`vinsect forces`, `vinsect
+/// wingbeat`).
+#[derive(Debug, Args)]
+pub struct ConditionArgs {
     /// Stroke angle θ (degrees); positive tilts the force toward +x.
     #[arg(long, allow_hyphen_values = true)]
     pub theta_deg: f64,
@@ -67,15 +78,18 @@ pub struct ForcesArgs {
     /// Scenario file (TOML) for the insect, wing, air and aero sections; defaults if absent.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
-    /// Print exactly a JSON object {"p_n": …, "h_n": …} (newtons, per wing).
-    #[arg(long)]
-    pub json: bool,
 }
 
-/// Checks a flight condition given as `--theta-deg`, `--phi-deg`, `--vx`, `--vy` (`vinsect
-/// forces` and `vinsect wingbeat`): the ranges of the input limits (control.theta_*_deg,
-/// control.phi_*_deg) and of scenario.start_velocity.
-pub fn check_condition(theta_deg: f64, phi_deg: f64, vx: f64, vy: f64) -> Result<(), CliError> {
+impl ConditionArgs {
+    /// Checks the condition: the ranges of the input limits (control.theta_*_deg,
+    /// control.phi_*_deg) and of scenario.start_velocity.
+    pub fn check(&self) -> Result<(), CliError> {
+        check_condition(self.theta_deg, self.phi_deg, self.vx, self.vy)
+    }
+}
+
+/// Checks a flight condition given as `--theta-deg`, `--phi-deg`, `--vx`, `--vy`.
+fn check_condition(theta_deg: f64, phi_deg: f64, vx: f64, vy: f64) -> Result<(), CliError> {
     let flags = ["--theta-deg", "--phi-deg", "--vx", "--vy"];
     for ((flag, v), (_, lo, hi, unit)) in flags
         .into_iter()
@@ -93,15 +107,19 @@ pub fn check_condition(theta_deg: f64, phi_deg: f64, vx: f64, vy: f64) -> Result
 
 /// `vinsect forces`.
 pub fn forces(args: &ForcesArgs) -> Result<(), CliError> {
-    check_condition(args.theta_deg, args.phi_deg, args.vx, args.vy)?;
-    let config = load_config(args.config.as_ref())?;
+    args.at.check()?;
+    let config = load_config(args.at.config.as_ref())?;
     let aero = build::aero_model(&config)?;
-    let v = Vector2::new(args.vx, args.vy);
-    let f = aero.wing_force(v, args.theta_deg.to_radians(), args.phi_deg.to_radians());
+    let v = Vector2::new(args.at.vx, args.at.vy);
+    let f = aero.wing_force(
+        v,
+        args.at.theta_deg.to_radians(),
+        args.at.phi_deg.to_radians(),
+    );
     if !(f.x.is_finite() && f.y.is_finite()) {
         return Err(CliError::Model(format!(
             "the force at theta = {} deg, phi = {} deg, v = ({}, {}) m/s is not finite: P = {:?} N, H = {:?} N",
-            args.theta_deg, args.phi_deg, args.vx, args.vy, f.x, f.y
+            args.at.theta_deg, args.at.phi_deg, args.at.vx, args.at.vy, f.x, f.y
         )));
     }
     if args.json {
@@ -110,10 +128,10 @@ pub fn forces(args: &ForcesArgs) -> Result<(), CliError> {
         outln!("cycle-averaged force per wing (zero body acceleration)")?;
         outln!(
             "  theta = {} deg, phi = {} deg, v = ({}, {}) m/s",
-            args.theta_deg,
-            args.phi_deg,
-            args.vx,
-            args.vy
+            args.at.theta_deg,
+            args.at.phi_deg,
+            args.at.vx,
+            args.at.vy
         )?;
         outln!("  P (horizontal, +x forward) = {:>14.6e} N", f.x)?;
         outln!("  H (vertical, +y up)        = {:>14.6e} N", f.y)?;

@@ -7,7 +7,7 @@ use clap::Args;
 use nalgebra::Vector2;
 use vinsect_scenario::wingbeat::{self, trace_csv, trace_json};
 
-use crate::commands::{check_condition, load_config};
+use crate::commands::{ConditionArgs, load_config};
 use crate::error::CliError;
 use crate::output::{outln, print_json, write_stdout};
 use vinsect_scenario::folder::{Outputs, SetKind, Staging};
@@ -23,21 +23,8 @@ const MAX_SAMPLES: usize = 1_000_000;
 /// with --samples, DIR/wingbeat_resampled.csv; `vinsect plot DIR` draws them.
 #[derive(Debug, Args)]
 pub struct WingbeatArgs {
-    /// Stroke angle θ (degrees); positive tilts the force toward +x.
-    #[arg(long, allow_hyphen_values = true)]
-    pub theta_deg: f64,
-    /// Stroke amplitude φ (degrees), the half-amplitude of the flapping angle.
-    #[arg(long, allow_hyphen_values = true)]
-    pub phi_deg: f64,
-    /// Horizontal body velocity ẋ (m/s).
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    pub vx: f64,
-    /// Vertical body velocity ẏ (m/s, positive up).
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    pub vy: f64,
-    /// Scenario file (TOML) for the insect, wing, air and aero sections; defaults if absent.
-    #[arg(long, value_name = "FILE")]
-    pub config: Option<PathBuf>,
+    #[command(flatten)]
+    pub at: ConditionArgs,
     /// Also resample the beat at N equally spaced midpoints (i + ½)T/N (for smooth
     /// figures); --csv then prints these.
     #[arg(long, value_name = "N")]
@@ -57,7 +44,7 @@ pub struct WingbeatArgs {
 
 /// `vinsect wingbeat`.
 pub fn wingbeat(args: &WingbeatArgs) -> Result<(), CliError> {
-    check_condition(args.theta_deg, args.phi_deg, args.vx, args.vy)?;
+    args.at.check()?;
     if let Some(dir) = &args.out {
         Outputs::WingBeat.check(dir, "--out")?;
     }
@@ -68,12 +55,12 @@ pub fn wingbeat(args: &WingbeatArgs) -> Result<(), CliError> {
             "invalid value for --samples: {n} (accepted: a whole number in [1, {MAX_SAMPLES}])"
         )));
     }
-    let config = load_config(args.config.as_ref())?;
+    let config = load_config(args.at.config.as_ref())?;
     let t = wingbeat::trace(
         &config,
-        args.theta_deg,
-        args.phi_deg,
-        Vector2::new(args.vx, args.vy),
+        args.at.theta_deg,
+        args.at.phi_deg,
+        Vector2::new(args.at.vx, args.at.vy),
         args.samples,
     )?;
     // As `vinsect forces`: a force that is not finite is the model's failure (exit 3), and
@@ -89,7 +76,7 @@ pub fn wingbeat(args: &WingbeatArgs) -> Result<(), CliError> {
     {
         return Err(CliError::Model(format!(
             "the force at theta = {} deg, phi = {} deg, v = ({}, {}) m/s is not finite over the beat: P = {:?} N, H = {:?} N",
-            args.theta_deg, args.phi_deg, args.vx, args.vy, bad[0], bad[1]
+            args.at.theta_deg, args.at.phi_deg, args.at.vx, args.at.vy, bad[0], bad[1]
         )));
     }
     let json = trace_json(&t);
@@ -120,10 +107,10 @@ pub fn wingbeat(args: &WingbeatArgs) -> Result<(), CliError> {
     } else {
         outln!(
             "one wing beat of one wing (zero body acceleration): theta = {} deg, phi = {} deg, v = ({}, {}) m/s, T = {:.6e} s",
-            args.theta_deg,
-            args.phi_deg,
-            args.vx,
-            args.vy,
+            args.at.theta_deg,
+            args.at.phi_deg,
+            args.at.vx,
+            args.at.vy,
             t.period_s
         )?;
         outln!(

@@ -82,17 +82,11 @@ pub fn trim<'py>(
         PyArray1::from_vec(py, vec![t.residual.x, t.residual.y]),
     )?;
     d.set_item("velocity_m_s", PyArray1::from_vec(py, vec![v.x, v.y]))?;
-    d.set_item("a", matrix(py, &design.a)?)?;
-    d.set_item("b", matrix(py, &design.b)?)?;
-    d.set_item("k", matrix(py, &design.care.k)?)?;
-    d.set_item("p", matrix(py, &design.care.p)?)?;
-    d.set_item("q", matrix(py, &design.q)?)?;
-    d.set_item("r", matrix(py, &design.r)?)?;
-    d.set_item(
-        "closed_loop_eigenvalues",
-        eigenvalues(py, &design.care.closed_loop_eigenvalues),
+    crate::regulator_items(
+        &d,
+        [&design.a, &design.b, &design.q, &design.r],
+        &design.care,
     )?;
-    d.set_item("care_residual", design.care.residual)?;
     // Always true here (no trim raises), as in the CLI's JSON.
     d.set_item("feasible", true)?;
     d.set_item("wings_overlap", t.phi > std::f64::consts::FRAC_PI_2)?;

@@ -180,18 +180,34 @@ fn hover<'py>(py: Python<'py>, config: Option<&Bound<'py, PyAny>>) -> PyResult<B
     d.set_item("theta_bar_deg", design.trim.theta.to_degrees())?;
     d.set_item("phi_bar_deg", design.trim.phi.to_degrees())?;
     d.set_item("lift_residual_n", design.trim.lift_residual)?;
-    d.set_item("a", matrix(py, &design.a)?)?;
-    d.set_item("b", matrix(py, &design.b)?)?;
-    d.set_item("k", matrix(py, &design.care.k)?)?;
-    d.set_item("p", matrix(py, &design.care.p)?)?;
-    d.set_item("q", matrix(py, &design.q)?)?;
-    d.set_item("r", matrix(py, &design.r)?)?;
+    regulator_items(
+        &d,
+        [&design.a, &design.b, &design.q, &design.r],
+        &design.care,
+    )?;
+    Ok(d)
+}
+
+/// Sets the items of a linear-quadratic design in `d`, as `hover --json` and `trim
+/// --json` write them: `a`, `b` (the linearisation, [A, B, Q, R] in `abqr`), `k`, `p` (the
+/// CARE solution), `q`, `r`, `closed_loop_eigenvalues` and `care_residual`.
+fn regulator_items(
+    d: &Bound<'_, PyDict>,
+    [a, b, q, r]: [&Mat<f64>; 4],
+    care: &vinsect_lqr::CareSolution,
+) -> PyResult<()> {
+    let py = d.py();
+    d.set_item("a", matrix(py, a)?)?;
+    d.set_item("b", matrix(py, b)?)?;
+    d.set_item("k", matrix(py, &care.k)?)?;
+    d.set_item("p", matrix(py, &care.p)?)?;
+    d.set_item("q", matrix(py, q)?)?;
+    d.set_item("r", matrix(py, r)?)?;
     d.set_item(
         "closed_loop_eigenvalues",
-        eigenvalues(py, &design.care.closed_loop_eigenvalues),
+        eigenvalues(py, &care.closed_loop_eigenvalues),
     )?;
-    d.set_item("care_residual", design.care.residual)?;
-    Ok(d)
+    d.set_item("care_residual", care.residual)
 }
 
 /// The CARE AᵀP + PA + Q − PBR⁻¹BᵀP = 0 of float64 2-D arrays (as `vinsect care`).
