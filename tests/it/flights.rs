@@ -209,3 +209,211 @@ fn final_distance_is_to_the_curves_end() {
     );
     assert_eq!(m.final_distance_m, (at - end).norm());
 }
+
+/// Every value of the column named `name` of a `trajectory.csv` text, parsed.
+fn written_column(csv: &str, name: &str) -> Vec<f64> {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().expect("a header").split(',').collect();
+    let at = header
+        .iter()
+        .position(|h| *h == name)
+        .unwrap_or_else(|| panic!("trajectory.csv has no column {name}"));
+    lines
+        .map(|l| l.split(',').nth(at).unwrap().parse().unwrap())
+        .collect()
+}
+
+/// The distance from `p` to the paper's curve y = 0.5 cos(2πx − π) + 0.5, x ∈ [0, 1]
+/// (eq. 36), worked out here: the nearest of 4001 samples, refined by golden sections
+/// over the samples on either side (the squared distance is smooth and, between two
+/// samples 0.25 mm apart, has one minimum near the global one).
+fn distance_to_cosine(p: (f64, f64)) -> f64 {
+    use std::f64::consts::PI;
+    let d2 = |x: f64| (x - p.0).powi(2) + (0.5 * (2.0 * PI * x - PI).cos() + 0.5 - p.1).powi(2);
+    let n = 4000;
+    let best = (0..=n)
+        .map(|i| i as f64 / n as f64)
+        .min_by(|a, b| d2(*a).total_cmp(&d2(*b)))
+        .unwrap();
+    let (mut lo, mut hi) = (
+        (best - 1.0 / n as f64).max(0.0),
+        (best + 1.0 / n as f64).min(1.0),
+    );
+    let g = (5f64.sqrt() - 1.0) / 2.0;
+    while hi - lo > 1e-13 {
+        let (a, b) = (hi - g * (hi - lo), lo + g * (hi - lo));
+        if d2(a) < d2(b) {
+            hi = b;
+        } else {
+            lo = a;
+        }
+    }
+    [lo, hi, best]
+        .into_iter()
+        .map(d2)
+        .fold(f64::INFINITY, f64::min)
+        .sqrt()
+}
+
+/// docs/model.md §6.2 against the written outputs: `summary.json`'s largest deviation is
+/// the largest distance to the curve of the states of `trajectory.csv` and the final
+/// state, `max_deviation_x_m` is the x (not the y) of the state where it occurs, and
+/// `rms_deviation_m` is √(Σd²/n) over those n states (not n − 1), each distance computed
+/// here from the written positions.
+#[test]
+fn tracking_summary_deviations_are_those_of_the_written_path() {
+    let (sim, flight, metrics) = fly(&preset("paper-tracking"));
+    let csv = vinsect_scenario::output::trajectory_csv(&flight.records);
+    let run = Run { flight, metrics };
+    let summary = summary_json(&sim, &run, &provenance());
+    let (xs, ys) = (written_column(&csv, "x_m"), written_column(&csv, "y_m"));
+    let last = &summary["final_state"];
+    let mut path: Vec<(f64, f64)> = xs.into_iter().zip(ys).collect();
+    path.push((last["x_m"].as_f64().unwrap(), last["y_m"].as_f64().unwrap()));
+    let d: Vec<f64> = path.iter().map(|p| distance_to_cosine(*p)).collect();
+    let (at, max) = d
+        .iter()
+        .copied()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap();
+    let n = d.len() as f64;
+    let sum2: f64 = d.iter().map(|d| d * d).sum();
+    let (rms, rms_n1) = ((sum2 / n).sqrt(), (sum2 / (n - 1.0)).sqrt());
+    let (x, y) = path[at];
+    eprintln!(
+        "{} states: max {max:.6e} m at ({x:.4}, {y:.4}), rms {rms:.6e} (with n - 1: {rms_n1:.6e})",
+        d.len()
+    );
+    // The test can tell the definitions apart.
+    assert!((x - y).abs() > 0.1 && (rms_n1 - rms) > 1e-6 * rms);
+    let key = |k: &str| {
+        summary[k]
+            .as_f64()
+            .unwrap_or_else(|| panic!("summary lacks {k}"))
+    };
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();
+    assert!(
+        close(key("max_deviation_m"), max),
+        "max_deviation_m {} vs {max}",
+        key("max_deviation_m")
+    );
+    assert!(
+        (key("max_deviation_x_m") - x).abs() <= 1e-12,
+        "max_deviation_x_m {} vs the state's x {x} (its y is {y})",
+        key("max_deviation_x_m")
+    );
+    assert!(
+        close(key("rms_deviation_m"), rms),
+        "rms_deviation_m {} vs sqrt(sum d^2 / n) = {rms} (sqrt(sum d^2 / (n - 1)) = {rms_n1})",
+        key("rms_deviation_m")
+    );
+}
+
+/// Angles written in degrees are the flight's radians × 180/π: `trajectory.csv`'s
+/// `theta_deg` and `phi_deg` are each record's applied θ and φ, `summary.json`'s
+/// `theta_deg_range` and `phi_deg_range` their extremes, and its `trim.phi_bar_deg` and
+/// `trim.theta_bar_deg` the design's trim.
+#[test]
+fn written_angles_are_the_flights_radians_in_degrees() {
+    use std::f64::consts::PI;
+    let (sim, flight, metrics) = fly(&preset("paper-point-to-point"));
+    let csv = vinsect_scenario::output::trajectory_csv(&flight.records);
+    let deg = |rad: f64| rad * 180.0 / PI;
+    let close =
+        |written: f64, rad: f64| (written - deg(rad)).abs() <= 1e-13 * deg(rad).abs().max(1.0);
+    let (theta, phi) = (
+        written_column(&csv, "theta_deg"),
+        written_column(&csv, "phi_deg"),
+    );
+    assert_eq!(theta.len(), flight.records.len());
+    for (i, r) in flight.records.iter().enumerate() {
+        assert!(
+            close(theta[i], r.input.theta),
+            "row {i}: theta_deg {} vs {} rad",
+            theta[i],
+            r.input.theta
+        );
+        assert!(
+            close(phi[i], r.input.phi),
+            "row {i}: phi_deg {} vs {} rad",
+            phi[i],
+            r.input.phi
+        );
+    }
+    // Not a flight of zeros and of one angle only: the conversion shows.
+    let extremes = |f: fn(&vinsect_dynamics::Input) -> f64| {
+        let v = flight.records.iter().map(|r| f(&r.input));
+        let v: Vec<f64> = v.collect();
+        (
+            v.iter().copied().fold(f64::INFINITY, f64::min),
+            v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        )
+    };
+    let (theta_lo, theta_hi) = extremes(|u| u.theta);
+    let (phi_lo, phi_hi) = extremes(|u| u.phi);
+    assert!(
+        theta_hi > 0.1 && phi_lo > 0.1,
+        "theta up to {theta_hi} rad, phi from {phi_lo} rad"
+    );
+    let trim = sim.design().trim;
+    let run = Run { flight, metrics };
+    let summary = summary_json(&sim, &run, &provenance());
+    let value = |v: &serde_json::Value| v.as_f64().unwrap();
+    let range = &summary["theta_deg_range"];
+    assert!(
+        close(value(&range[0]), theta_lo) && close(value(&range[1]), theta_hi),
+        "theta_deg_range {range}"
+    );
+    let range = &summary["phi_deg_range"];
+    assert!(
+        close(value(&range[0]), phi_lo) && close(value(&range[1]), phi_hi),
+        "phi_deg_range {range}"
+    );
+    let written = value(&summary["trim"]["phi_bar_deg"]);
+    assert!(
+        close(written, trim.phi),
+        "trim.phi_bar_deg {written} vs phi_bar = {} rad",
+        trim.phi
+    );
+    let written = value(&summary["trim"]["theta_bar_deg"]);
+    assert!(
+        close(written, trim.theta),
+        "trim.theta_bar_deg {written} vs theta_bar = {} rad",
+        trim.theta
+    );
+}
+
+/// `trajectory.csv`'s `p_n` is the horizontal and `h_n` the vertical force of one wing
+/// (docs/model.md §4.2): settled in hover at the target, at rest and unaccelerated, the
+/// two wings' vertical force 2H balances the weight m g of `[insect]` and the horizontal
+/// force P vanishes; written the other way round, 2·p_n would be ≈ 0.
+#[test]
+fn written_forces_balance_the_weight_in_hover() {
+    let config = preset("paper-point-to-point");
+    let (_, flight, _) = fly(&config);
+    let csv = vinsect_scenario::output::trajectory_csv(&flight.records);
+    let weight = config.insect.mass_kg * config.insect.gravity_m_s2;
+    let (t, p, h) = (
+        written_column(&csv, "t_s"),
+        written_column(&csv, "p_n"),
+        written_column(&csv, "h_n"),
+    );
+    let (vx, vy) = (
+        written_column(&csv, "vx_m_s"),
+        written_column(&csv, "vy_m_s"),
+    );
+    let hover: Vec<usize> = (0..t.len()).filter(|&i| t[i] > 9.0).collect();
+    assert!(hover.len() > 100);
+    for &i in &hover {
+        // At rest to 1 mm/s: the body drag ½ρSC_f|v|² is then below 1e-6 of the weight.
+        assert!(vx[i].hypot(vy[i]) < 1e-3, "t = {}: not at rest", t[i]);
+        assert!(
+            (2.0 * h[i] - weight).abs() < 1e-3 * weight,
+            "t = {}: 2 h_n = {} vs m g = {weight}",
+            t[i],
+            2.0 * h[i]
+        );
+        assert!(p[i].abs() < 1e-3 * weight, "t = {}: p_n = {}", t[i], p[i]);
+    }
+}

@@ -126,6 +126,120 @@ fn rate_limits_are_never_exceeded() {
     assert!(run.flight.records.iter().any(|r| r.rate_limited));
 }
 
+/// What the clamp and the rate limits must have flagged at each step, worked out from
+/// their definitions (docs/model.md §5.3, §9.5): the regulator's command θ̄ − K₀X,
+/// φ̄ − K₁X for X = (y − y_r, ẏ, x − x_r, ẋ) of the sensed state is saturated when it
+/// lies outside `[control]`'s limits, and the clamped command is rate limited when it
+/// moves further than rate × Δt from the input applied one step before (the trim
+/// before the start).
+fn expected_flags(sim: &Simulation, records: &[Record]) -> Vec<(bool, bool)> {
+    let (c, d) = (sim.config(), sim.design());
+    let k = &d.care.k;
+    let (dt, kc) = (c.sim.dt_s, &c.control);
+    let theta = (kc.theta_min_deg.to_radians(), kc.theta_max_deg.to_radians());
+    let phi = (kc.phi_min_deg.to_radians(), kc.phi_max_deg.to_radians());
+    let rate = |r: Option<f64>| r.map_or(f64::INFINITY, |r| r.to_radians() * dt);
+    let (theta_step, phi_step) = (rate(kc.theta_rate_max_deg_s), rate(kc.phi_rate_max_deg_s));
+    let mut before = (d.trim.theta, d.trim.phi);
+    records
+        .iter()
+        .map(|r| {
+            let (s, t) = (r.sensed, r.target);
+            let x = [s[1] - t.y, s[3], s[0] - t.x, s[2]];
+            let u = |i: usize| -(0..4).map(|j| k[(i, j)] * x[j]).sum::<f64>();
+            let (th, ph) = (d.trim.theta + u(0), d.trim.phi + u(1));
+            let outside = |v: f64, (lo, hi): (f64, f64)| v < lo || v > hi;
+            let saturated = outside(th, theta) || outside(ph, phi);
+            let (th, ph) = (th.clamp(theta.0, theta.1), ph.clamp(phi.0, phi.1));
+            let rate_limited =
+                (th - before.0).abs() > theta_step || (ph - before.1).abs() > phi_step;
+            before = (r.input.theta, r.input.phi);
+            (saturated, rate_limited)
+        })
+        .collect()
+}
+
+/// `saturated` (a clamp of θ or φ acted) and `rate_limited` (a rate limit acted) are two
+/// flags, each in the records, in `trajectory.csv`'s columns and counted in `summary.json`:
+/// with tight angle limits and rate limits that never bind only the first is set, with
+/// loose angle limits and tight rates only the second, each where its definition says.
+#[test]
+fn saturated_and_rate_limited_are_flagged_apart() {
+    use crate::output::{Provenance, summary_json};
+    let kicked = |theta_max_deg: f64, phi_deg: (f64, f64), rate_deg_s: f64| {
+        let mut c = hold(1.0);
+        c.perturbations = vec![PerturbationConfig {
+            time_s: 0.1,
+            delta_velocity_m_s: [0.5, -0.5],
+        }];
+        c.control.theta_min_deg = -theta_max_deg;
+        c.control.theta_max_deg = theta_max_deg;
+        (c.control.phi_min_deg, c.control.phi_max_deg) = phi_deg;
+        c.control.theta_rate_max_deg_s = Some(rate_deg_s);
+        c.control.phi_rate_max_deg_s = Some(rate_deg_s);
+        c
+    };
+    // Saturated, never rate limited: θ within ±10°, φ within [85°, 110°] (φ̄ ≈ 96.8°),
+    // and 1e8 °/s allows 5e5° per step.
+    let clamped = kicked(10.0, (85.0, 110.0), 1e8);
+    // Rate limited, never saturated: the default limits (±90°, [0°, 180°]) and 200 °/s,
+    // 1° per step.
+    let limited = kicked(90.0, (0.0, 180.0), 200.0);
+    for (c, case) in [(clamped, "clamped"), (limited, "rate limited")] {
+        let mut sim = Simulation::new(&c).unwrap();
+        let run = sim.run();
+        let records = &run.flight.records;
+        let expected = expected_flags(&sim, records);
+        let count = |f: fn(&(bool, bool)) -> bool| expected.iter().filter(|e| f(e)).count();
+        let (n_sat, n_rate) = (count(|e| e.0), count(|e| e.1));
+        eprintln!(
+            "{case}: {n_sat} saturated, {n_rate} rate-limited of {} steps",
+            records.len()
+        );
+        if case == "clamped" {
+            assert!(
+                n_sat > 0 && n_rate == 0,
+                "{case}: {n_sat} saturated, {n_rate} rate limited"
+            );
+        } else {
+            assert!(
+                n_sat == 0 && n_rate > 0,
+                "{case}: {n_sat} saturated, {n_rate} rate limited"
+            );
+        }
+        for (i, (r, e)) in records.iter().zip(&expected).enumerate() {
+            assert_eq!((r.saturated, r.rate_limited), *e, "{case}: record {i}");
+        }
+        // trajectory.csv: both columns, by name.
+        let text = trajectory_csv_with(records, Columns::of(&c));
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        let (sat, rate) = (column("saturated"), column("rate_limited"));
+        let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+        assert_eq!(rows.len(), records.len());
+        for (i, (row, e)) in rows.iter().zip(&expected).enumerate() {
+            let flag = |b: bool| if b { "1" } else { "0" };
+            assert_eq!(
+                (row[sat], row[rate]),
+                (flag(e.0), flag(e.1)),
+                "{case}: trajectory.csv row {i} (saturated, rate_limited)"
+            );
+        }
+        // summary.json: the counts.
+        let provenance = Provenance {
+            version: "test".into(),
+            git_revision: "test".into(),
+        };
+        let summary = summary_json(&sim, &run, &provenance);
+        assert_eq!(summary["saturated_steps"], n_sat, "{case}: saturated_steps");
+        assert_eq!(
+            summary["rate_limited_steps"], n_rate,
+            "{case}: rate_limited_steps"
+        );
+    }
+}
+
 /// Measurement noise is seeded: the same seed, the same flight; it perturbs the sensed
 /// state by about its standard deviation.
 #[test]

@@ -151,6 +151,57 @@ fn settle_time_is_the_start_of_the_last_run_inside() {
     );
 }
 
+/// Deviation statistics against a curve worked by hand (docs/model.md §6.2): along the
+/// x axis the distance to the curve is |y|, so the largest deviation, the insect's x where
+/// it occurs (its x, not its y) and the RMS over the recorded states and the final state
+/// (Σd² divided by their number n, not n − 1) can be written down.
+#[test]
+fn deviation_statistics_worked_by_hand() {
+    let at = |x: f64, y: f64| Record {
+        t: x,
+        state: State::new(x, y, 0.0, 0.0),
+        input: Input {
+            theta: 0.0,
+            phi: 1.0,
+        },
+        force: Vector2::zeros(),
+        target: Vector2::zeros(),
+        saturated: false,
+        wind: Vector2::zeros(),
+        sensed: State::new(x, y, 0.0, 0.0),
+        rate_limited: false,
+        power: None,
+    };
+    let axis = || -> Arc<dyn ReferenceCurve> {
+        Arc::new(crate::curve::Polyline::new(&[[0.0, 0.0], [10.0, 0.0]]).unwrap())
+    };
+    let records = [at(1.0, 0.0), at(2.0, -0.3), at(3.0, 0.2), at(4.0, 0.1)];
+    let fly = |last: State| {
+        let mut m = MetricsBuilder::new(Vector2::new(10.0, 0.0), Some(axis()));
+        for r in &records {
+            m.step(r);
+        }
+        m.finish(&last, 5.0).deviation.expect("a curve was given")
+    };
+    // The largest distance, 0.3 m, is at the record (2, −0.3): x = 2 m, where y = −0.3 m.
+    let d = fly(State::new(5.0, -0.1, 0.0, 0.0));
+    assert!((d.max_m - 0.3).abs() < 1e-15, "max {}", d.max_m);
+    assert_eq!(d.max_x_m, 2.0, "the x of the largest deviation");
+    // Five states (four records and the final one): d² = 0, 0.09, 0.04, 0.01, 0.01.
+    let rms = ((0.0 + 0.09 + 0.04 + 0.01 + 0.01) / 5.0f64).sqrt();
+    assert!(
+        (d.rms_m - rms).abs() < 1e-15,
+        "rms {} vs sqrt(0.15 / 5) = {rms}",
+        d.rms_m
+    );
+    // The final state counts too: here it is the farthest, at x = 6 m, y = 0.5 m.
+    let d = fly(State::new(6.0, 0.5, 0.0, 0.0));
+    assert!((d.max_m - 0.5).abs() < 1e-15, "max {}", d.max_m);
+    assert_eq!(d.max_x_m, 6.0);
+    let rms = ((0.0 + 0.09 + 0.04 + 0.01 + 0.25) / 5.0f64).sqrt();
+    assert!((d.rms_m - rms).abs() < 1e-15, "rms {} vs {rms}", d.rms_m);
+}
+
 /// With a linearisation by differences (`control.linearization = "central"`, wave 1's
 /// method) the design plant of the fast kernel (sim/design_plant.rs) gives the scalar
 /// kernel's design bit for bit: the same trim (φ̄, residual, horizontal force, evaluations), A, B
