@@ -487,7 +487,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         .unwrap_or_else(|| PathBuf::from("runs").join(&sim.config().scenario.name));
     Outputs::Run.check(&out, "--out")?;
     // The new set is written where no reader looks, the trajectory streamed to it.
-    let set = Staging::new(&out)?;
+    let set = Staging::new(&out, "--out")?;
     let traj_path = set.path("trajectory.csv");
     let write_err = |e: std::io::Error| CliError::io("write", &traj_path, e);
     let file =

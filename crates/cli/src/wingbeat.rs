@@ -93,7 +93,7 @@ pub fn wingbeat(args: &WingbeatArgs) -> Result<(), CliError> {
             files.push(("wingbeat_resampled.csv", trace_csv(resampled)));
         }
         // Published as one set, as a run's files (crate::folder).
-        let set = Staging::new(dir)?;
+        let set = Staging::new(dir, "--out")?;
         for (name, text) in &files {
             set.write(name, text)?;
         }

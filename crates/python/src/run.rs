@@ -315,7 +315,7 @@ impl Run {
 fn publish_run(dir: &Path, files: &[(&str, String)], partial: bool) -> Result<(), SaveError> {
     check_dir_name(dir)?;
     Outputs::Run.check(dir, "dir")?;
-    let set = Staging::new(dir)?;
+    let set = Staging::new(dir, "dir")?;
     for (name, text) in files {
         set.write(name, text)?;
     }

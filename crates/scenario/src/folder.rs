@@ -332,6 +332,8 @@ pub enum SetKind {
 #[derive(Debug)]
 pub struct Staging {
     out: PathBuf,
+    /// How the caller names the output folder in messages (`--out`, `dir`).
+    flag: &'static str,
     path: PathBuf,
     name: String,
     published: bool,
@@ -341,8 +343,10 @@ pub struct Staging {
 static SERIAL: AtomicU64 = AtomicU64::new(0);
 
 impl Staging {
-    /// A fresh set in output folder `out` (created if missing).
-    pub fn new(out: &Path) -> Result<Self, FolderError> {
+    /// A fresh set in output folder `out` (created if missing), named `flag` (the CLI's
+    /// `--out`, Python's `dir`) in the message of [`Staging::publish`]'s check of the
+    /// folder's kind.
+    pub fn new(out: &Path, flag: &'static str) -> Result<Self, FolderError> {
         // Created under the folder's lock, so that another run's clean-up (also under the
         // lock) never sees it before its writer holds it.
         let _lock = FolderLock::exclusive(out, "run", Busy::Wait(RUN_LOCK_WAIT))?;
@@ -366,6 +370,7 @@ impl Staging {
         let _ = writer.try_lock();
         Ok(Self {
             out: out.to_path_buf(),
+            flag,
             path,
             name,
             published: false,
@@ -413,7 +418,7 @@ impl Staging {
             SetKind::Complete | SetKind::Partial => Outputs::Run,
             SetKind::WingBeat => Outputs::WingBeat,
         }
-        .check(&self.out, "--out")?;
+        .check(&self.out, self.flag)?;
         let meta = self.out.join(META);
         let current = meta.join(CURRENT);
         let io = |what: &'static str, p: &Path| {
@@ -656,7 +661,29 @@ fn symlink(_target: &Path, _link: &Path) -> io::Result<()> {
 mod tests {
     use std::io::{BufWriter, Write};
 
-    use super::{WRITE_BEHIND_MIN, WriteBehind};
+    use super::{FolderError, SetKind, Staging, WRITE_BEHIND_MIN, WriteBehind};
+
+    /// The kind of the folder is checked again when a set is published (another command
+    /// may have written there since the set was begun): the folder is refused then too,
+    /// named as the caller names it, and nothing of the set shows.
+    #[test]
+    fn publishing_into_a_folder_of_another_kind_is_refused_by_the_callers_name() {
+        for flag in ["--out", "dir"] {
+            let dir = tempfile::tempdir().unwrap();
+            let set = Staging::new(dir.path(), flag).unwrap();
+            set.write("summary.json", "{}\n").unwrap();
+            // A sweep wrote its table meanwhile.
+            std::fs::write(dir.path().join("sweep.csv"), "a\n").unwrap();
+            match set.publish(SetKind::Complete) {
+                Err(FolderError::OtherKind(message)) => assert!(
+                    message.starts_with(&format!("invalid value for {flag}: ")),
+                    "{message}"
+                ),
+                other => panic!("{flag}: {other:?}"),
+            }
+            assert!(!dir.path().join("summary.json").exists());
+        }
+    }
 
     /// Written behind through a 64 KiB buffer, a 4 MiB file has exactly the bytes written,
     /// its data were synced on the geometric schedule (each sync at least a quarter of
