@@ -65,6 +65,22 @@ pub enum TrimError {
         /// 2P (N) at the trim.
         horizontal_n: f64,
     },
+    /// The lift jumps across the weight: the bracket of 2H − m g closed on a discontinuity,
+    /// not a root, so no amplitude balances the weight to 1e-9·m g (docs/model.md §5.1).
+    #[error(
+        "no hover trim: the lift 2H jumps across the weight at phi = {phi_deg:e} deg, from {below_n:e} N to \
+         {above_n:e} N against a weight of {weight_n:e} N, so no amplitude balances it to 1e-9 m g"
+    )]
+    LiftJump {
+        /// The amplitude φ (degrees) where the lift jumps.
+        phi_deg: f64,
+        /// The lift 2H (N) just below the jump.
+        below_n: f64,
+        /// The lift 2H (N) just above the jump.
+        above_n: f64,
+        /// The weight m g (N).
+        weight_n: f64,
+    },
     /// The force evaluation failed or returned a non-finite value.
     #[error("the lift at phi = {phi_deg} deg is not finite")]
     NonFinite {
@@ -118,6 +134,12 @@ const SCAN: usize = 64;
 /// tiny jumps (docs/model.md §3.2), where superlinear methods lose their advantage, and the
 /// bracket's end with the smaller residual is returned. A root that lies with another one
 /// inside the same sub-interval of width (φ_max − φ_min)/64 is not resolved as separate.
+///
+/// Errors: [`TrimError::TooMuchLift`] or [`TrimError::TooLittleLift`] when 2H − m g does
+/// not change sign in the limits; [`TrimError::LiftJump`] when it changes sign by a jump,
+/// with no point where |2H − m g| < 1e-9·m g; [`TrimError::NotVertical`] when |2P| at the
+/// trim is not below 1e-9·m g; [`TrimError::Limits`] for limits that are not an interval;
+/// [`TrimError::NonFinite`] for a lift that is not finite.
 pub fn hover_trim(plant: &dyn Plant, phi_min: f64, phi_max: f64) -> Result<HoverTrim, TrimError> {
     if !(phi_min.is_finite() && phi_max.is_finite() && phi_min < phi_max) {
         return Err(TrimError::Limits {
@@ -190,6 +212,16 @@ pub fn hover_trim(plant: &dyn Plant, phi_min: f64, phi_max: f64) -> Result<Hover
     } else {
         (hi, g_hi)
     };
+    // The bracket cannot shrink further: if neither end balances the weight to 1e-9·m g
+    // (the flight trim's tolerance, §9.1), it closed on a jump of the lift, not on a root.
+    if !(g.abs() < 1e-9 * weight) {
+        return Err(TrimError::LiftJump {
+            phi_deg: phi.to_degrees(),
+            below_n: g_lo + weight,
+            above_n: g_hi + weight,
+            weight_n: weight,
+        });
+    }
     finish(plant, phi, g, evaluations)
 }
 

@@ -232,6 +232,47 @@ fn hover_trim_reports_missing_lift() {
     assert!(msg.contains("90 deg") && msg.contains("weight"), "{msg}");
 }
 
+/// At a flapping frequency ~1000× the paper's, without added mass (a case found by the
+/// property test of arbitrary configurations), the feathering lifts ~700 m g as soon as
+/// φ > 0, while at φ = 0 the wing only pitches and the strips' lift averages out: 2H − m g
+/// jumps from −m g to +1400 m g at φ = 0⁺. The bisection closes on the jump; that is no
+/// trim and is reported as one, naming the jump (before: the bracket's end was taken as
+/// the trim, and only |2P| there caught it).
+#[test]
+fn a_lift_jump_across_the_weight_is_no_hover_trim() {
+    let k = Sinusoidal::new(196_270.859_460_189_85, 55f64.to_radians()).unwrap();
+    let w = Elliptic::new(2.5e-3, 0.8e-3).unwrap();
+    let params = AeroParams {
+        added_mass: false,
+        ..AeroParams::default()
+    };
+    let wings = Box::new(BladeElement::new(&k, &w, params, 64).unwrap());
+    let insect = Insect::new(wings, body(2.0e-6, 1.0)).unwrap();
+    let weight = 2.0e-6 * 9.81;
+    let err = hover_trim(&insect, 0.0, PI).unwrap_err();
+    let TrimError::LiftJump {
+        phi_deg,
+        below_n,
+        above_n,
+        weight_n,
+    } = err.clone()
+    else {
+        panic!("unexpected {err:?}")
+    };
+    assert_relative_eq!(weight_n, weight);
+    assert!(
+        below_n < weight && above_n > weight,
+        "{below_n:e} {above_n:e}"
+    );
+    // Neither side of the jump is within the tolerance of the weight.
+    assert!((below_n - weight).abs() > 1e-9 * weight && (above_n - weight).abs() > 1e-9 * weight);
+    assert!((0.0..1e-9).contains(&phi_deg), "{phi_deg:e}");
+    let msg = err.to_string();
+    assert!(msg.contains("jumps across the weight"), "{msg}");
+    // The paper's insect has a root, not a jump, in the same limits.
+    assert!(hover_trim(&paper_insect(), 0.0, PI).is_ok());
+}
+
 #[test]
 fn hover_trim_rejects_bad_limits_and_excess_lift() {
     let insect = paper_insect();
