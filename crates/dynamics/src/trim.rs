@@ -214,7 +214,7 @@ pub fn hover_trim(plant: &dyn Plant, phi_min: f64, phi_max: f64) -> Result<Hover
     };
     // The bracket cannot shrink further: if neither end balances the weight to 1e-9·m g
     // (the flight trim's tolerance, §9.1), it closed on a jump of the lift, not on a root.
-    if !(g.abs() < 1e-9 * weight) {
+    if g.abs() >= 1e-9 * weight {
         return Err(TrimError::LiftJump {
             phi_deg: phi.to_degrees(),
             below_n: g_lo + weight,
