@@ -233,11 +233,12 @@ fn hover_trim_reports_missing_lift() {
 }
 
 /// At a flapping frequency ~1000× the paper's, without added mass (a case found by the
-/// property test of arbitrary configurations), the feathering lifts ~700 m g as soon as
-/// φ > 0, while at φ = 0 the wing only pitches and the strips' lift averages out: 2H − m g
-/// jumps from −m g to +1400 m g at φ = 0⁺. The bisection closes on the jump; that is no
-/// trim and is reported as one, naming the jump (before: the bracket's end was taken as
-/// the trim, and only |2P| there caught it).
+/// property test of arbitrary configurations), the wing only pitches at φ = 0 and the
+/// strips' lift averages out, while at φ = 0.001° the feathering lifts ≈ 700 m g. In
+/// between, at φ ≈ 1e-12°, where the strips' translation is at the level of rounding, the
+/// lift rises in jumps, and the bisection closes on the one that crosses the weight. That
+/// is no trim and is reported as one, naming the jump (before: the bracket's end was taken
+/// as the trim, and only |2P| there caught it).
 #[test]
 fn a_lift_jump_across_the_weight_is_no_hover_trim() {
     let k = Sinusoidal::new(196_270.859_460_189_85, 55f64.to_radians()).unwrap();
