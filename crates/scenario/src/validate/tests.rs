@@ -485,8 +485,9 @@ fn near_default() -> impl Strategy<Value = ((String, String), Value)> {
 /// Arbitrary TOML values at arbitrary keys of an otherwise valid scenario (by text and by
 /// table, the sweep's path): no panic, the same verdict both ways, and a scenario that is
 /// read either flies or fails as the model's physics can (no hover trim within the
-/// limits or a lift that jumps across the weight, no stabilising gain, a singular mass matrix, a divergence), never with an input
-/// error that validation should have found nor with a non-finite number.
+/// limits or a lift that jumps across the weight, no stabilising gain, a singular mass
+/// matrix, a divergence), never with an input error that validation should have found nor
+/// with a non-finite number.
 #[test]
 fn arbitrary_values_at_any_key() {
     use proptest::test_runner::{Config as RunnerConfig, TestRunner};
