@@ -19,8 +19,8 @@ use vinsect_scenario::{Config, ConfigError, flight};
 
 use crate::commands::load_config;
 use crate::error::CliError;
-use crate::output::{outln, print_json, write_atomically};
-use vinsect_scenario::folder::{Busy, FolderLock, Outputs, RUN_LOCK_WAIT};
+use crate::output::{outln, print_json};
+use vinsect_scenario::folder::{Busy, FolderLock, Outputs, RUN_LOCK_WAIT, write_atomically};
 
 /// Trim at a steady air-relative velocity (docs/model.md §9.1): θ̄, φ̄ with zero
 /// cycle-averaged acceleration, continued from hover along the line from 0 to the

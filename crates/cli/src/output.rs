@@ -3,7 +3,7 @@
 
 use std::fmt;
 use std::io::{self, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use vinsect_scenario::input::{self, Kind, ReadError};
 
@@ -72,54 +72,6 @@ pub fn read_error(path: &Path, e: ReadError) -> CliError {
     match e {
         ReadError::Io(e) => CliError::io("read", path, e),
         e => CliError::Input(format!("{}: {e}", path.display())),
-    }
-}
-
-/// Writes `files` (name, contents) into `dir`, each replaced atomically: every file is
-/// first written beside its target under a temporary name, and only when all are written
-/// are they renamed over the old ones, in order. A failure removes every temporary file;
-/// a file already renamed stays (list the file that makes a folder's pair consistent
-/// last). The caller holds the folder's lock ([`vinsect_scenario::folder::FolderLock`]), so no other
-/// vinsect writes there meanwhile.
-pub fn write_atomically(dir: &Path, files: &[(&str, &str)]) -> Result<(), CliError> {
-    std::fs::create_dir_all(dir).map_err(|e| CliError::io("create the output folder", dir, e))?;
-    let pid = std::process::id();
-    let mut staged: Vec<(PathBuf, PathBuf)> = Vec::new();
-    let cleanup = |staged: &[(PathBuf, PathBuf)]| {
-        for (tmp, _) in staged {
-            let _ = std::fs::remove_file(tmp);
-        }
-    };
-    for (name, text) in files {
-        let target = dir.join(name);
-        let tmp = dir.join(format!(".{name}.tmp-{pid}"));
-        staged.push((tmp.clone(), target));
-        if let Err(e) = std::fs::write(&tmp, text) {
-            cleanup(&staged);
-            return Err(CliError::io("write", &tmp, e));
-        }
-    }
-    for (k, (tmp, target)) in staged.iter().enumerate() {
-        if let Err(e) = std::fs::rename(tmp, target) {
-            cleanup(&staged[k..]);
-            return Err(CliError::io("replace", target, e));
-        }
-    }
-    Ok(())
-}
-
-/// Removes the temporary files of [`write_atomically`] that a killed process left in
-/// `dir` (the caller holds the folder's lock: none is in use).
-pub fn remove_stale_temporaries(dir: &Path) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    for entry in entries.flatten() {
-        let name = entry.file_name();
-        let name = name.to_string_lossy();
-        if name.starts_with('.') && name.contains(".tmp-") {
-            let _ = std::fs::remove_file(entry.path());
-        }
     }
 }
 

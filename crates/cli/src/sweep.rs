@@ -24,11 +24,10 @@ use vinsect_scenario::validate::check_jobs;
 use vinsect_scenario::{ConfigError, presets};
 
 use crate::error::CliError;
-use crate::output::{
-    csv_io, errln, outln, read_text, read_text_if_present, remove_stale_temporaries,
-    write_atomically,
+use crate::output::{csv_io, errln, outln, read_text, read_text_if_present};
+use vinsect_scenario::folder::{
+    Busy, FolderLock, META, Outputs, remove_stale_temporaries, write_atomically,
 };
-use vinsect_scenario::folder::{Busy, FolderLock, META, Outputs};
 
 /// Longest time between two rewrites of `sweep.csv` while flights finish.
 const CHECKPOINT: Duration = Duration::from_millis(500);
@@ -312,7 +311,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
             if dirty && last_write.is_none_or(|t| t.elapsed() >= interval) {
                 let t = Instant::now();
                 if let Err(e) = write_atomically(&out, &[("sweep.csv", &sweep.csv_text(&rows))]) {
-                    fatal.get_or_insert(e);
+                    fatal.get_or_insert(e.into());
                     stop.store(true, Ordering::SeqCst);
                 }
                 interval = CHECKPOINT.max(t.elapsed() * 10);

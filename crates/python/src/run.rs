@@ -19,7 +19,7 @@ use vinsect_scenario::{Config, ConfigError, ScenarioError, Simulation, presets};
 
 use vinsect_scenario::envelope::Envelope;
 use vinsect_scenario::folder::{
-    Busy, FolderError, FolderLock, Outputs, RUN_LOCK_WAIT, SetKind, Staging,
+    Busy, FolderError, FolderLock, Outputs, RUN_LOCK_WAIT, SetKind, Staging, write_atomically,
 };
 use vinsect_scenario::input::{EnvelopeFileError, read_envelope};
 
@@ -373,50 +373,8 @@ pub fn save_table(dir: &Path, kind: Outputs, files: &[(&str, String)]) -> Result
     let _lock = FolderLock::exclusive(dir, "python", Busy::Wait(RUN_LOCK_WAIT))?;
     // Again under the lock: another kind of output may have arrived meanwhile.
     kind.check(dir, "dir")?;
-    write_atomically(dir, files).map_err(SaveError::Io)
-}
-
-/// Writes `files` into `dir`: each first beside its target under a temporary name (unique
-/// to the call, so that threads saving into one folder do not share one), then all
-/// renamed over the old ones. A target that cannot be replaced (a folder in its place) is
-/// found before any rename, so a failure leaves earlier outputs whole (as the CLI), and
-/// no temporary file stays.
-fn write_atomically(dir: &Path, files: &[(&str, String)]) -> Result<(), String> {
-    static CALLS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-    std::fs::create_dir_all(dir)
-        .map_err(|e| format!("cannot create the output folder {}: {e}", dir.display()))?;
-    for (name, _) in files {
-        let target = dir.join(name);
-        if target.is_dir() {
-            return Err(format!(
-                "cannot replace {}: it is a folder",
-                target.display()
-            ));
-        }
-    }
-    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let pid = std::process::id();
-    let mut staged = Vec::new();
-    for (name, text) in files {
-        let tmp = dir.join(format!(".{name}.tmp-{pid}-{call}"));
-        if let Err(e) = std::fs::write(&tmp, text) {
-            for (t, _) in &staged {
-                let _ = std::fs::remove_file(t);
-            }
-            let _ = std::fs::remove_file(&tmp);
-            return Err(format!("cannot write {}: {e}", tmp.display()));
-        }
-        staged.push((tmp, dir.join(name)));
-    }
-    for (k, (tmp, target)) in staged.iter().enumerate() {
-        if let Err(e) = std::fs::rename(tmp, target) {
-            for (t, _) in &staged[k..] {
-                let _ = std::fs::remove_file(t);
-            }
-            return Err(format!("cannot replace {}: {e}", target.display()));
-        }
-    }
-    Ok(())
+    let files: Vec<(&str, &str)> = files.iter().map(|(n, t)| (*n, t.as_str())).collect();
+    Ok(write_atomically(dir, &files)?)
 }
 
 /// The configuration of a run: `config` or `preset` (neither: the paper's point-to-point

@@ -600,6 +600,68 @@ impl Write for WriteBehind {
     }
 }
 
+/// Writes the files of a table output (name, contents) into `dir` (created if missing),
+/// each replaced atomically: every file is first written beside its target under a
+/// temporary name unique to the call (threads saving into one folder do not share one),
+/// and only when all are written are they renamed over the old ones, in order. A target
+/// that cannot be replaced (a folder in its place) is found before any rename, so that
+/// failure leaves the earlier outputs whole; a failure removes every temporary file, and a
+/// file already renamed stays (list the file that makes a folder's pair consistent last).
+/// The caller holds the folder's lock ([`FolderLock`]), so no other vinsect writes there
+/// meanwhile. `vinsect sweep`, `vinsect envelope` and Python's table saves write here.
+pub fn write_atomically(dir: &Path, files: &[(&str, &str)]) -> Result<(), FolderError> {
+    static CALLS: AtomicU64 = AtomicU64::new(0);
+    fs::create_dir_all(dir).map_err(|e| FolderError::io("create the output folder", dir, e))?;
+    for (name, _) in files {
+        let target = dir.join(name);
+        if target.is_dir() {
+            return Err(FolderError::io(
+                "replace",
+                &target,
+                io::Error::other("it is a folder"),
+            ));
+        }
+    }
+    let call = CALLS.fetch_add(1, Ordering::Relaxed);
+    let pid = std::process::id();
+    let mut staged: Vec<(PathBuf, PathBuf)> = Vec::new();
+    let cleanup = |staged: &[(PathBuf, PathBuf)]| {
+        for (tmp, _) in staged {
+            let _ = fs::remove_file(tmp);
+        }
+    };
+    for (name, text) in files {
+        let tmp = dir.join(format!(".{name}.tmp-{pid}-{call}"));
+        staged.push((tmp.clone(), dir.join(name)));
+        if let Err(e) = fs::write(&tmp, text) {
+            cleanup(&staged);
+            return Err(FolderError::io("write", &tmp, e));
+        }
+    }
+    for (k, (tmp, target)) in staged.iter().enumerate() {
+        if let Err(e) = fs::rename(tmp, target) {
+            cleanup(&staged[k..]);
+            return Err(FolderError::io("replace", target, e));
+        }
+    }
+    Ok(())
+}
+
+/// Removes the temporary files of [`write_atomically`] that a killed process left in
+/// `dir` (the caller holds the folder's lock: none is in use).
+pub fn remove_stale_temporaries(dir: &Path) {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let name = name.to_string_lossy();
+        if name.starts_with('.') && name.contains(".tmp-") {
+            let _ = fs::remove_file(entry.path());
+        }
+    }
+}
+
 /// Creates (or replaces) the file at `path` with `text`, fsynced. For a set's file from
 /// another thread ([`Staging::path`]).
 pub fn write_synced(path: &Path, text: &str) -> Result<(), FolderError> {
