@@ -723,7 +723,44 @@ fn symlink(_target: &Path, _link: &Path) -> io::Result<()> {
 mod tests {
     use std::io::{BufWriter, Write};
 
-    use super::{FolderError, SetKind, Staging, WRITE_BEHIND_MIN, WriteBehind};
+    use super::{FolderError, SetKind, Staging, WRITE_BEHIND_MIN, WriteBehind, write_atomically};
+
+    /// A table output's files replace the old ones together; a folder where the second
+    /// goes is found before any rename, so the first keeps its old contents (not the new
+    /// file beside an old one), the error names the folder, and no temporary file stays.
+    #[test]
+    fn a_folder_in_a_tables_place_fails_before_any_file_is_replaced() {
+        let dir = tempfile::tempdir().unwrap();
+        write_atomically(
+            dir.path(),
+            &[("sweep.toml", "old\n"), ("sweep.csv", "old\n")],
+        )
+        .unwrap();
+        write_atomically(
+            dir.path(),
+            &[("sweep.toml", "new\n"), ("sweep.csv", "new\n")],
+        )
+        .unwrap();
+        let read = |name: &str| std::fs::read_to_string(dir.path().join(name)).unwrap();
+        assert_eq!(
+            (read("sweep.toml"), read("sweep.csv")),
+            ("new\n".into(), "new\n".into())
+        );
+        std::fs::remove_file(dir.path().join("sweep.csv")).unwrap();
+        std::fs::create_dir(dir.path().join("sweep.csv")).unwrap();
+        let e = write_atomically(
+            dir.path(),
+            &[("sweep.toml", "newer\n"), ("sweep.csv", "newer\n")],
+        )
+        .unwrap_err();
+        assert!(e.to_string().ends_with("sweep.csv: it is a folder"), "{e}");
+        assert_eq!(read("sweep.toml"), "new\n");
+        let names: Vec<String> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert!(names.iter().all(|n| !n.contains(".tmp-")), "{names:?}");
+    }
 
     /// The kind of the folder is checked again when a set is published (another command
     /// may have written there since the set was begun): the folder is refused then too,
