@@ -75,6 +75,24 @@ fn main() {
             one / 20.0
         );
     }
+    // The strip sums alone (no added mass, 2 x 2 solve, RK4 or loop), chained as the
+    // stages of a flight are: the floor of one resolved stage with this strip kernel.
+    let sums_chained = {
+        let fast = vinsect_bem::FastBladeElement::from_scalar(model.clone());
+        let independent = cost(21, 20000, || {
+            black_box(fast.instant_strip_sums(black_box(v), &beat, black_box(tau)));
+        });
+        let mut u = v;
+        let chained = cost(21, 20000, || {
+            let [f_s, f_n] = fast.instant_strip_sums(u, &beat, tau).unwrap();
+            u += Vector2::new(f_s, f_n) * 1e-30;
+        });
+        black_box(u);
+        println!(
+            "instant_strip_sums (fast, 20 strips): independent {independent:.1} ns, chained {chained:.1} ns"
+        );
+        chained
+    };
     let config = presets::load("paper-point-to-point").unwrap();
     let mut resolved = config.clone();
     resolved.sim.mode = SimMode::Resolved;
@@ -117,7 +135,7 @@ fn main() {
         black_box(sim.run());
         ((on_cpu_ns() - c0) as f64, w0.elapsed().as_secs_f64())
     };
-    let (mut cpu_ratios, mut wall_ratios) = (Vec::new(), Vec::new());
+    let (mut cpu_ratios, mut wall_ratios, mut averaged_ns) = (Vec::new(), Vec::new(), Vec::new());
     for round in 0..31 {
         let (a, r) = if round % 2 == 0 {
             let a = timed(&mut avg_sim);
@@ -126,6 +144,7 @@ fn main() {
             let r = timed(&mut res_sim);
             (timed(&mut avg_sim), r)
         };
+        averaged_ns.push(a.0);
         cpu_ratios.push(r.0 / a.0);
         wall_ratios.push(r.1 / a.1);
     }
@@ -137,6 +156,15 @@ fn main() {
     println!(
         "resolved / averaged flight, 31 paired rounds: on-CPU median {:.3} (quartiles {:.3}-{:.3}), wall-clock median {:.3} (quartiles {:.3}-{:.3})",
         c.0, c.1, c.2, w.0, w.1, w.2
+    );
+    // The ratio a resolved flight would have if its stages cost the strip sums alone.
+    let (_, substeps, beats) = res_sim.beats().unwrap();
+    let stages = 4 * substeps as u64 * beats;
+    let averaged = median(&mut averaged_ns).0;
+    println!(
+        "floor of resolved / averaged: {stages} stages x {sums_chained:.1} ns of strip sums / {:.3} ms averaged = {:.3}",
+        averaged / 1e6,
+        stages as f64 * sums_chained / averaged
     );
     for (name, c) in [("averaged", &config), ("resolved", &resolved)] {
         let mut sim = Simulation::new(c).unwrap();

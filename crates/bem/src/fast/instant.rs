@@ -45,14 +45,7 @@ impl FastBladeElement {
         // it with them (same operations, same bits).
         let (added, matrix): ([f64; 2], Matrix2<f64>) =
             self.model.instant_added_mass(&row, beat, v_s, v_n);
-        let [f_s, f_n] = arch.dispatch(InstantSums {
-            grid,
-            row: &row,
-            v_s,
-            v_n,
-            phi: beat.phi,
-            rotational: self.model.params.rotational_velocity,
-        });
+        let [f_s, f_n] = self.sums(arch, grid, &row, (v_s, v_n), beat.phi);
         WingInstant {
             tau: row.tau,
             force: beat.frame.to_world(f_s + added[0], f_n + added[1]),
@@ -61,6 +54,51 @@ impl FastBladeElement {
             flap: beat.phi * row.sample.stroke,
             feather: row.sample.feather,
         }
+    }
+
+    /// The strip sums at one kinematics row: the dynamic-pressure force of one wing in
+    /// stroke-plane components (N), at the body velocity (v_s, v_n) in the stroke frame
+    /// (m/s) and amplitude `phi` (rad).
+    #[inline(always)]
+    fn sums(
+        &self,
+        arch: pulp::Arch,
+        grid: &Grid,
+        row: &TableRow,
+        (v_s, v_n): (f64, f64),
+        phi: f64,
+    ) -> [f64; 2] {
+        arch.dispatch(InstantSums {
+            grid,
+            row,
+            v_s,
+            v_n,
+            phi,
+            rotational: self.model.params.rotational_velocity,
+        })
+    }
+
+    /// The dynamic-pressure force of one wing at beat-local time `tau` (s), body velocity
+    /// `velocity` (m/s, world frame) and the inputs of `beat`: the strip sums of
+    /// [`InstantAero::instant_force`] alone (docs/model.md §3.1–3.2 at one instant, §9.2),
+    /// in stroke-plane components (N), without the added mass. What one RK4 stage of a
+    /// resolved flight cannot do without, so its cost is the floor of a stage's
+    /// (`cpu_cost` example of vinsect-scenario, docs/performance.md). `None` where
+    /// `instant_force` does not use the vectorised sums: no kinematics attached, or
+    /// parameters the fast kernel does not [support](Self::supports).
+    pub fn instant_strip_sums(
+        &self,
+        velocity: Vector2<f64>,
+        beat: &Beat,
+        tau: f64,
+    ) -> Option<[f64; 2]> {
+        let grid = self.model.grid()?;
+        if !Self::supports(&self.model.params) {
+            return None;
+        }
+        let row = grid.row(tau);
+        let v = beat.frame.to_stroke(velocity);
+        Some(self.sums(self.arch, grid, &row, v, beat.phi))
     }
 
     /// [`InstantAero::instant_force`] through the portable lane-by-lane path (no SIMD).

@@ -419,3 +419,55 @@ fn avx2_and_avx512_give_the_same_bits() {
     }
     assert_eq!(compared, 300);
 }
+
+/// The strip sums alone are the instant's force without its added mass, bit for bit: the
+/// force of `instant_force` is `to_world(sums + added)` with the added mass of the same
+/// row, and with the added mass off it is `to_world(sums)`. `None` where `instant_force`
+/// does not use the vectorised sums.
+#[test]
+fn instant_strip_sums_are_the_instant_force_without_the_added_mass() {
+    use std::sync::Arc;
+    let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+    let mut uniform = |lo: f64, hi: f64| {
+        seed ^= seed >> 12;
+        seed ^= seed << 25;
+        seed ^= seed >> 27;
+        let u = (seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 11) as f64 / (1u64 << 53) as f64;
+        lo + (hi - lo) * u
+    };
+    for (n_span, added_mass) in [(20, true), (20, false), (7, true), (33, false)] {
+        let params = AeroParams {
+            n_span,
+            added_mass,
+            ..AeroParams::default()
+        };
+        let scalar = BladeElement::new(&kin(), &elliptic(), params, 64).unwrap();
+        let bare = FastBladeElement::from_scalar(scalar.clone());
+        let fast = FastBladeElement::from_scalar(scalar.with_kinematics(Arc::new(kin())).unwrap());
+        for _ in 0..50 {
+            let v = Vector2::new(uniform(-3.0, 3.0), uniform(-3.0, 3.0));
+            let beat = crate::Beat::new(uniform(-1.5, 1.5), uniform(0.0, 3.1));
+            let tau = uniform(0.0, 1.0 / 202.0);
+            assert_eq!(bare.instant_strip_sums(v, &beat, tau), None);
+            let [f_s, f_n] = fast.instant_strip_sums(v, &beat, tau).unwrap();
+            let row = fast.model.grid().unwrap().row(tau);
+            let (v_s, v_n) = beat.frame.to_stroke(v);
+            let (added, _) = fast.model.instant_added_mass(&row, &beat, v_s, v_n);
+            let want = crate::InstantAero::instant_force(&fast, v, &beat, tau).force;
+            let got = beat.frame.to_world(f_s + added[0], f_n + added[1]);
+            assert_eq!(got, want, "{n_span} strips, added mass {added_mass}");
+            assert_eq!(added_mass, added != [0.0, 0.0]);
+        }
+    }
+    let params = AeroParams {
+        rotational_force: true,
+        ..AeroParams::default()
+    };
+    let scalar = BladeElement::new(&kin(), &elliptic(), params, 64).unwrap();
+    let fast = FastBladeElement::from_scalar(scalar.with_kinematics(Arc::new(kin())).unwrap());
+    let beat = crate::Beat::new(0.3, 1.7);
+    assert_eq!(
+        fast.instant_strip_sums(Vector2::new(0.5, 0.1), &beat, 1e-3),
+        None
+    );
+}
