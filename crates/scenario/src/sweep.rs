@@ -1056,10 +1056,10 @@ mod tests {
         )
         .unwrap();
         let (config, envelope) = crate::input::sweep_point(&s, 0).unwrap();
-        let quiet = std::panic::take_hook();
-        std::panic::set_hook(Box::new(|_| {}));
+        // The panic is on this test's thread, so the test harness captures its message
+        // (shown only if the test fails); the process-wide hook is left alone, since
+        // replacing it would silence other tests' panics running at the same time.
         let outcome = fly_catching(0, &config, envelope, &mut PanicAt(3));
-        std::panic::set_hook(quiet);
         assert!(outcome.flight.is_none());
         let error = outcome.row.error.as_deref().unwrap();
         assert!(
