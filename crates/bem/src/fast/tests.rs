@@ -360,6 +360,17 @@ fn observed_agreement() {
     assert!(worst <= 1e-13 && worst_component <= 1e-12);
 }
 
+/// A fixed sequence of uniform draws in [lo, hi) from `seed` (xorshift64*).
+fn uniform_from(mut seed: u64) -> impl FnMut(f64, f64) -> f64 {
+    move |lo, hi| {
+        seed ^= seed >> 12;
+        seed ^= seed << 25;
+        seed ^= seed >> 27;
+        let u = (seed.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64;
+        lo + (hi - lo) * u
+    }
+}
+
 /// AVX2 (pulp's `V3`) and AVX-512 (`V4`) give the same bits, averaged and at single
 /// instants, over resolutions (N_r not a multiple of 8 exercises the strip padding, N_τ
 /// not a multiple of 8 the sample padding), switches and conditions: the eight logical
@@ -373,15 +384,7 @@ fn avx2_and_avx512_give_the_same_bits() {
         eprintln!("skipped: this CPU lacks AVX2 + FMA or AVX-512");
         return;
     };
-    // xorshift64*: a fixed sequence of conditions.
-    let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-    let mut uniform = |lo: f64, hi: f64| {
-        seed ^= seed >> 12;
-        seed ^= seed << 25;
-        seed ^= seed >> 27;
-        let u = (seed.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64;
-        lo + (hi - lo) * u
-    };
+    let mut uniform = uniform_from(0x9e37_79b9_7f4a_7c15);
     let mut compared = 0;
     for (n_span, n_tau) in [(20, 64), (1, 4), (7, 12), (33, 100), (80, 256)] {
         for (rotational, added_mass) in [(true, true), (false, false), (true, false)] {
@@ -427,14 +430,7 @@ fn avx2_and_avx512_give_the_same_bits() {
 #[test]
 fn instant_strip_sums_are_the_instant_force_without_the_added_mass() {
     use std::sync::Arc;
-    let mut seed = 0x2545_f491_4f6c_dd1d_u64;
-    let mut uniform = |lo: f64, hi: f64| {
-        seed ^= seed >> 12;
-        seed ^= seed << 25;
-        seed ^= seed >> 27;
-        let u = (seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 11) as f64 / (1u64 << 53) as f64;
-        lo + (hi - lo) * u
-    };
+    let mut uniform = uniform_from(0x2545_f491_4f6c_dd1d);
     for (n_span, added_mass) in [(20, true), (20, false), (7, true), (33, false)] {
         let params = AeroParams {
             n_span,
