@@ -33,12 +33,9 @@ impl FastBladeElement {
         beat: &Beat,
         tau: f64,
     ) -> WingInstant {
-        let Some(grid) = self.model.grid() else {
+        let Some(grid) = self.vector_grid() else {
             return self.model.instant_force(velocity, beat, tau);
         };
-        if !Self::supports(&self.model.params) {
-            return self.model.instant_force(velocity, beat, tau);
-        }
         let row = grid.row(tau);
         let (v_s, v_n) = beat.frame.to_stroke(velocity);
         // The added mass first: it does not need the strip sums, so the processor overlaps
@@ -54,6 +51,16 @@ impl FastBladeElement {
             flap: beat.phi * row.sample.stroke,
             feather: row.sample.feather,
         }
+    }
+
+    /// The kinematics grid when the instants use the vectorised strip sums: kinematics
+    /// attached and parameters the fast kernel [supports](Self::supports); `None` where
+    /// the instant is the scalar model's.
+    #[inline]
+    fn vector_grid(&self) -> Option<&Grid> {
+        self.model
+            .grid()
+            .filter(|_| Self::supports(&self.model.params))
     }
 
     /// The strip sums at one kinematics row: the dynamic-pressure force of one wing in
@@ -92,10 +99,7 @@ impl FastBladeElement {
         beat: &Beat,
         tau: f64,
     ) -> Option<[f64; 2]> {
-        let grid = self.model.grid()?;
-        if !Self::supports(&self.model.params) {
-            return None;
-        }
+        let grid = self.vector_grid()?;
         let row = grid.row(tau);
         let v = beat.frame.to_stroke(velocity);
         Some(self.sums(self.arch, grid, &row, v, beat.phi))
